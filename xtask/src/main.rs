@@ -1,0 +1,40 @@
+//! `cargo xtask <command>`: the monorail pipelines (see the README and `docs/`).
+//!
+//! This crate is thin on purpose: it parses flags and files, calls the library crates, and
+//! writes results. All physics and numerics live in `crates/`. It follows the
+//! [cargo-xtask](https://github.com/matklad/cargo-xtask) convention; the alias is in
+//! `.cargo/config.toml` and builds in release mode.
+//!
+//! Exit codes: 0 success, 2 bad input (flags, files, parameter names, bounds), 1 any other
+//! failure.
+
+mod output;
+mod plot;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Simulate suspended-monorail vehicles and optimise their suspension and tyre parameters.
+#[derive(Debug, Parser)]
+#[command(name = "cargo xtask", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// The pipelines, one module each.
+#[derive(Debug, Subcommand)]
+enum Command {}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let res: anyhow::Result<()> = match cli.command {};
+    match res {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            if output::is_input_error(&err) { ExitCode::from(2) } else { ExitCode::from(1) }
+        }
+    }
+}
