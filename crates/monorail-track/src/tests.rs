@@ -1,0 +1,1 @@
+//! Unit tests of monorail-track: spectra, synthesis statistics, guideway sampling, errors.
