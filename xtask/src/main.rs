@@ -10,6 +10,7 @@
 
 mod output;
 mod plot;
+mod tyre;
 
 use std::process::ExitCode;
 
@@ -25,11 +26,16 @@ struct Cli {
 
 /// The pipelines, one module each.
 #[derive(Debug, Subcommand)]
-enum Command {}
+enum Command {
+    /// Characteristic curves of a tyre: Fx vs sx, Fy vs slip angle, Fz vs deflection.
+    Tyre(tyre::TyreArgs),
+}
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let res: anyhow::Result<()> = match cli.command {};
+    let res: anyhow::Result<()> = match cli.command {
+        Command::Tyre(args) => tyre::run(args),
+    };
     match res {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
