@@ -410,7 +410,7 @@ fn check_position(
 }
 
 /// ⌈length/Δx⌉ + 1 grid points (≥ 2), with the length and spacing validated.
-fn n_points_for(length_m: f64, spacing_m: f64) -> Result<usize, TrackError> {
+pub(crate) fn n_points_for(length_m: f64, spacing_m: f64) -> Result<usize, TrackError> {
     if !(spacing_m.is_finite() && spacing_m > 0.0) {
         return Err(TrackError::NonPositiveSpacing { spacing_m });
     }
