@@ -34,9 +34,12 @@ pub struct Slip {
 
 impl Slip {
     /// Combined slip magnitude s = √(s_x² + s_y²) of Eq. (10).
+    ///
+    /// Plain `sqrt` rather than `f64::hypot` (several times slower): slips beyond 1e150, where
+    /// the squares would overflow, do not occur (they are bounded by |v|/v_min).
     #[inline]
     pub fn magnitude(&self) -> f64 {
-        self.sx.hypot(self.sy)
+        (self.sx * self.sx + self.sy * self.sy).sqrt()
     }
 }
 
