@@ -33,8 +33,8 @@ pub(crate) fn friction_coefficient(static_friction: f64, dynamic_friction: f64, 
 #[inline]
 pub(crate) fn longitudinal_force(sx: f64, mu_load_n: f64, slip_stiffness_n: f64) -> f64 {
     let abs_sx = sx.abs();
-    let critical_slip = mu_load_n / (2.0 * slip_stiffness_n);
-    let magnitude = if abs_sx < critical_slip {
+    // |s_x| < s* = μF/(2c_x), written without the division.
+    let magnitude = if 2.0 * slip_stiffness_n * abs_sx < mu_load_n {
         slip_stiffness_n * abs_sx
     } else {
         mu_load_n - mu_load_n * mu_load_n / (4.0 * abs_sx * slip_stiffness_n)

@@ -117,6 +117,49 @@ proptest! {
     }
 
     #[test]
+    fn forces_are_lipschitz_across_the_critical_slips_with_slip_dependent_friction(
+        load_n in 100.0..6.0e4_f64,
+        params in strategies::tyre_params(),
+        law in strategies::lateral_law(),
+    ) {
+        // With μ1 < μ0 the crossovers s* = μ(s*)F/(2c_x) and s′ are implicit; instead of locating
+        // them, walk a fine grid that must contain them and bound every step by the Lipschitz
+        // constant. μ(s) is Lipschitz with constant (μ0 − μ1) (kink at s = 1 included).
+        // Longitudinal: in the linear branch dF/ds = c_x; in the saturated one
+        // dF/ds = μ′F(1 − μF/(2sc_x)) + (μF)²/(4s²c_x) ≤ (μ0 − μ1)F + c_x, since μF ≤ 2sc_x there.
+        // Lateral: |F_y| = μF·g(x), x = C_α s/(3μF), 0 ≤ g′ ≤ 3 (standard) or 2 (paper), so
+        // |dF/ds| ≤ (μ0 − μ1)F·g + μF·g′·|dx/ds| ≤ (μ0 − μ1)F + C_α(1 + s(μ0 − μ1)/μ1).
+        // A jump at a crossover would exceed these by orders of magnitude; 1e-6 relative slack
+        // plus 1e-12·μ0F absorbs rounding.
+        let tyre = Tyre::new(TyreParams { lateral_law: law, combined_slip: CombinedSlip::Independent, cornering_stiffness_law: CorneringStiffnessLaw::Constant, ..params }).expect("valid");
+        let (mu0, mu1) = (params.static_friction, params.dynamic_friction);
+        let cx = params.longitudinal_slip_stiffness_n;
+        let c_alpha = params.cornering_stiffness_n_per_rad;
+        let n_steps = 1000;
+        let slack_n = 1e-12 * mu0 * load_n;
+        // s* lies in [μ1F/(2c_x), μ0F/(2c_x)].
+        let (lo, hi) = (0.9 * mu1 * load_n / (2.0 * cx), 1.1 * mu0 * load_n / (2.0 * cx));
+        let h = (hi - lo) / n_steps as f64;
+        let lipschitz_x = cx + (mu0 - mu1) * load_n;
+        let fx = |sx: f64| tyre.forces_from_slip(Slip { sx, sy: 0.0 }, load_n).rolling_force_n;
+        for step_idx in 0..n_steps {
+            let s = lo + h * step_idx as f64;
+            let jump = (fx(s + h) - fx(s)).abs();
+            prop_assert!(jump <= lipschitz_x * h * (1.0 + 1e-6) + slack_n, "F_x jumps {} N at s_x = {}", jump, s);
+        }
+        // s′ lies in [3μ1F/C_α, 3μ0F/C_α].
+        let (lo, hi) = (0.9 * 3.0 * mu1 * load_n / c_alpha, 1.1 * 3.0 * mu0 * load_n / c_alpha);
+        let h = (hi - lo) / n_steps as f64;
+        let lipschitz_y = (mu0 - mu1) * load_n + c_alpha * (1.0 + (hi + h) * (mu0 - mu1) / mu1);
+        let fy = |sy: f64| tyre.forces_from_slip(Slip { sx: 0.0, sy }, load_n).axial_force_n;
+        for step_idx in 0..n_steps {
+            let s = lo + h * step_idx as f64;
+            let jump = (fy(s + h) - fy(s)).abs();
+            prop_assert!(jump <= lipschitz_y * h * (1.0 + 1e-6) + slack_n, "F_y jumps {} N at s_y = {}", jump, s);
+        }
+    }
+
+    #[test]
     fn lateral_force_is_continuous_at_saturation(
         load_n in 100.0..6.0e4_f64,
         law in strategies::lateral_law(),
