@@ -1,0 +1,61 @@
+//! Random streams and the few variates the optimisers draw, written out so that results do not
+//! depend on a distribution crate's version.
+//!
+//! Stream `s` of a seed is `Xoshiro256PlusPlus::seed_from_u64(seed)` advanced by s · 2¹²⁸ steps
+//! (`jump_ce(s, 128)`, i.e. `s` calls of `jump()`): non-overlapping for any realistic run. The
+//! design stream used by joint start designs (Latin hypercube, Sobol shift) and by the GA is the
+//! `long_jump()` (2¹⁹² steps) of the seed, beyond every chain stream.
+
+use rand_xoshiro::{
+    Xoshiro256PlusPlus,
+    rand_core::{Rng, SeedableRng},
+};
+
+/// Chain stream `stream` of `seed`.
+pub(crate) fn chain_stream(seed: u64, stream: u64) -> Xoshiro256PlusPlus {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    if stream > 0 {
+        rng.jump_ce(stream, 128);
+    }
+    rng
+}
+
+/// The design stream of `seed` (disjoint from all chain streams).
+pub(crate) fn design_stream(seed: u64) -> Xoshiro256PlusPlus {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    rng.long_jump();
+    rng
+}
+
+/// Uniform on [0, 1): the top 53 bits of one `u64`.
+#[inline]
+pub(crate) fn uniform01(rng: &mut Xoshiro256PlusPlus) -> f64 {
+    const SCALE: f64 = 1.0 / (1u64 << 53) as f64;
+    (rng.next_u64() >> 11) as f64 * SCALE
+}
+
+/// Uniform on (0, 1]: never zero, safe under `ln`.
+#[inline]
+pub(crate) fn uniform01_open_low(rng: &mut Xoshiro256PlusPlus) -> f64 {
+    1.0 - uniform01(rng)
+}
+
+/// Uniform index in `0..n` (`n ≥ 1`) by Lemire's multiply-shift; bias below n / 2⁶⁴.
+#[inline]
+pub(crate) fn index(rng: &mut Xoshiro256PlusPlus, n: usize) -> usize {
+    ((u128::from(rng.next_u64()) * n as u128) >> 64) as usize
+}
+
+/// Standard normal by Box–Muller (one of the pair is used; two uniforms per draw).
+#[inline]
+pub(crate) fn standard_normal(rng: &mut Xoshiro256PlusPlus) -> f64 {
+    let radius = (-2.0 * uniform01_open_low(rng).ln()).sqrt();
+    let angle = std::f64::consts::TAU * uniform01(rng);
+    radius * angle.cos()
+}
+
+/// Standard Cauchy (location 0, scale 1) by inversion: tan(π(u − ½)), finite for u ∈ [0, 1).
+#[inline]
+pub(crate) fn standard_cauchy(rng: &mut Xoshiro256PlusPlus) -> f64 {
+    (std::f64::consts::PI * (uniform01(rng) - 0.5)).tan()
+}
