@@ -20,6 +20,9 @@ use crate::{
     plot::{LineChart, Series},
 };
 
+#[cfg(test)]
+mod tests;
+
 /// Number of sample points per curve.
 const N_POINTS: usize = 201;
 
