@@ -58,7 +58,12 @@
 //! # The force laws
 //!
 //! - **Radial**, Eq. (8): F_r = k_z·δ + d_z·δ̇ for δ > 0, else 0; clamped at 0 so the damping
-//!   never pulls the tyre onto the surface (unilateral contact).
+//!   never pulls the tyre onto the surface (unilateral contact). As in every Kelvin–Voigt
+//!   contact, F_r jumps from 0 to d_z·δ̇ at the instant of touch-down (δ = 0, δ̇ > 0); preloaded
+//!   tyres (the guide and stable wheels) and running tyres under load never reach it in normal
+//!   running, but an adaptive integrator should expect a step there. The paper's Eq. (8) writes
+//!   −k_zΔr − d_zV_Δr (a sign convention of its axes); we report the force on the wheel along
+//!   +radial, which is ≥ 0.
 //! - **Friction**, Eqs. (10)–(11): s = √(s_x² + s_y²), μ = μ0 + (μ1 − μ0)·min(1, s), μ0 static,
 //!   μ1 ≤ μ0 dynamic (the paper's Eq. 11 without the min would go below μ1, even negative).
 //! - **Longitudinal**, Eqs. (9), (12): s* = μF_r/(2c_x); F_x = c_x·s_x for |s_x| < s*, else
@@ -114,7 +119,7 @@
 //!
 //! # Features
 //!
-//! - `proptest`: exports [`strategies`], proptest strategies for valid [`TyreParams`] and
+//! - `proptest`: exports `monorail_tyre::strategies`, proptest strategies for valid [`TyreParams`] and
 //!   [`ContactKinematics`], for dependents' property tests.
 
 mod error;
