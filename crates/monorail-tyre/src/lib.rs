@@ -119,8 +119,8 @@
 //!
 //! # Features
 //!
-//! - `proptest`: exports `monorail_tyre::strategies`, proptest strategies for valid [`TyreParams`] and
-//!   [`ContactKinematics`], for dependents' property tests.
+//! - `proptest`: exports `monorail_tyre::strategies`, proptest strategies for valid
+//!   [`TyreParams`] and [`ContactKinematics`], for dependents' property tests.
 
 mod error;
 mod fiala;

@@ -67,9 +67,11 @@ proptest! {
         (sx, sy, load_n) in slip_and_load(),
         params in strategies::tyre_params(),
     ) {
-        let ellipse = Tyre::new(TyreParams { combined_slip: CombinedSlip::FrictionEllipse, ..params })
+        let ellipse =
+            Tyre::new(TyreParams { combined_slip: CombinedSlip::FrictionEllipse, ..params })
             .expect("valid");
-        let independent = Tyre::new(TyreParams { combined_slip: CombinedSlip::Independent, ..params })
+        let independent =
+            Tyre::new(TyreParams { combined_slip: CombinedSlip::Independent, ..params })
             .expect("valid");
         let f = ellipse.forces_from_slip(Slip { sx, sy }, load_n);
         let g = independent.forces_from_slip(Slip { sx, sy }, load_n);
@@ -131,7 +133,13 @@ proptest! {
         // |dF/ds| ≤ (μ0 − μ1)F·g + μF·g′·|dx/ds| ≤ (μ0 − μ1)F + C_α(1 + s(μ0 − μ1)/μ1).
         // A jump at a crossover would exceed these by orders of magnitude; 1e-6 relative slack
         // plus 1e-12·μ0F absorbs rounding.
-        let tyre = Tyre::new(TyreParams { lateral_law: law, combined_slip: CombinedSlip::Independent, cornering_stiffness_law: CorneringStiffnessLaw::Constant, ..params }).expect("valid");
+        let tyre = Tyre::new(TyreParams {
+            lateral_law: law,
+            combined_slip: CombinedSlip::Independent,
+            cornering_stiffness_law: CorneringStiffnessLaw::Constant,
+            ..params
+        })
+        .expect("valid");
         let (mu0, mu1) = (params.static_friction, params.dynamic_friction);
         let cx = params.longitudinal_slip_stiffness_n;
         let c_alpha = params.cornering_stiffness_n_per_rad;
@@ -145,7 +153,10 @@ proptest! {
         for step_idx in 0..n_steps {
             let s = lo + h * step_idx as f64;
             let jump = (fx(s + h) - fx(s)).abs();
-            prop_assert!(jump <= lipschitz_x * h * (1.0 + 1e-6) + slack_n, "F_x jumps {} N at s_x = {}", jump, s);
+            prop_assert!(
+                jump <= lipschitz_x * h * (1.0 + 1e-6) + slack_n,
+                "F_x jumps {} N at s_x = {}", jump, s
+            );
         }
         // s′ lies in [3μ1F/C_α, 3μ0F/C_α].
         let (lo, hi) = (0.9 * 3.0 * mu1 * load_n / c_alpha, 1.1 * 3.0 * mu0 * load_n / c_alpha);
@@ -155,7 +166,10 @@ proptest! {
         for step_idx in 0..n_steps {
             let s = lo + h * step_idx as f64;
             let jump = (fy(s + h) - fy(s)).abs();
-            prop_assert!(jump <= lipschitz_y * h * (1.0 + 1e-6) + slack_n, "F_y jumps {} N at s_y = {}", jump, s);
+            prop_assert!(
+                jump <= lipschitz_y * h * (1.0 + 1e-6) + slack_n,
+                "F_y jumps {} N at s_y = {}", jump, s
+            );
         }
     }
 
@@ -202,15 +216,19 @@ proptest! {
     #[test]
     fn slopes_at_zero_slip(load_n in 100.0..6.0e4_f64, params in strategies::tyre_params()) {
         // Any friction law: at tiny slip, μ ≈ μ0 and the forces are linear in slip.
-        let standard = Tyre::new(TyreParams { lateral_law: LateralLaw::Fiala, ..params }).expect("valid");
-        let paper = Tyre::new(TyreParams { lateral_law: LateralLaw::Paper, ..params }).expect("valid");
+        let standard =
+            Tyre::new(TyreParams { lateral_law: LateralLaw::Fiala, ..params }).expect("valid");
+        let paper =
+            Tyre::new(TyreParams { lateral_law: LateralLaw::Paper, ..params }).expect("valid");
         let c_alpha = standard.cornering_stiffness_n_per_rad(load_n);
         let mu_load_n = params.static_friction * load_n;
         // Step with x = C_α·h/(3μF) = 1e-7: F_y/h = C_α(1 − x + x²/3) (standard) and
         // (2/3)C_α(1 − x/2) (paper): relative error ≤ 1e-7; μ(h) differs from μ0 by
         // (μ0 − μ1)·h, and the linear term does not depend on μ. Tolerance 2e-7 relative.
         let h = 1e-7 * 3.0 * mu_load_n / c_alpha;
-        let slope = |tyre: &Tyre| -tyre.forces_from_slip(Slip { sx: 0.0, sy: h }, load_n).axial_force_n / h;
+        let slope = |tyre: &Tyre| {
+            -tyre.forces_from_slip(Slip { sx: 0.0, sy: h }, load_n).axial_force_n / h
+        };
         prop_assert!((slope(&standard) - c_alpha).abs() <= 2e-7 * c_alpha);
         prop_assert!((slope(&paper) - 2.0 / 3.0 * c_alpha).abs() <= 2e-7 * c_alpha);
         // Longitudinal: F_x = c_x·s_x exactly below s* (so only rounding: 1e-14 relative).
@@ -272,7 +290,8 @@ proptest! {
         if kin.deflection_m > 0.0 {
             let p = tyre.params();
             let spring_n = p.radial_stiffness_n_per_m * kin.deflection_m;
-            let expected = (spring_n + p.radial_damping_n_s_per_m * kin.deflection_rate_m_per_s).max(0.0);
+            let damper_n = p.radial_damping_n_s_per_m * kin.deflection_rate_m_per_s;
+            let expected = (spring_n + damper_n).max(0.0);
             prop_assert_eq!(f.radial_force_n, expected);
         }
     }
@@ -288,7 +307,9 @@ proptest! {
         let guard = tyre.params().low_speed_guard_m_per_s;
         let at = |v_x: f64| tyre.slip(&ContactKinematics { rolling_velocity_m_per_s: v_x, ..kin });
         let (lo, hi) = (at(guard * (1.0 - 1e-9)), at(guard * (1.0 + 1e-9)));
-        let scale = 1.0 + (kin.spin_rad_per_s.abs() * tyre.params().radius_m + kin.axial_velocity_m_per_s.abs()) / guard;
+        let slip_speed = kin.spin_rad_per_s.abs() * tyre.params().radius_m
+            + kin.axial_velocity_m_per_s.abs();
+        let scale = 1.0 + slip_speed / guard;
         prop_assert!((lo.sx - hi.sx).abs() <= 1e-7 * scale);
         prop_assert!((lo.sy - hi.sy).abs() <= 1e-7 * scale);
     }
@@ -301,7 +322,9 @@ proptest! {
         // Mirroring the sideslip velocity (v_y → −v_y) mirrors F_y and M_z and leaves the
         // rest unchanged, exactly.
         let f = tyre.forces(&kin);
-        let m = tyre.forces(&ContactKinematics { axial_velocity_m_per_s: -kin.axial_velocity_m_per_s, ..kin });
+        let mirrored =
+            ContactKinematics { axial_velocity_m_per_s: -kin.axial_velocity_m_per_s, ..kin };
+        let m = tyre.forces(&mirrored);
         prop_assert_eq!(m.axial_force_n, -f.axial_force_n);
         prop_assert_eq!(m.aligning_moment_n_m, -f.aligning_moment_n_m);
         prop_assert_eq!(m.rolling_force_n, f.rolling_force_n);
