@@ -10,6 +10,7 @@
 
 mod output;
 mod plot;
+mod sensitivity;
 mod tyre;
 
 use std::process::ExitCode;
@@ -27,6 +28,8 @@ struct Cli {
 /// The pipelines, one module each.
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Sobol' global sensitivity analysis: indices, ranking and top-k selection (Fig. 9).
+    Sensitivity(sensitivity::SensitivityArgs),
     /// Characteristic curves of a tyre: Fx vs sx, Fy vs slip angle, Fz vs deflection.
     Tyre(tyre::TyreArgs),
 }
@@ -34,6 +37,7 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let res: anyhow::Result<()> = match cli.command {
+        Command::Sensitivity(args) => sensitivity::run(args),
         Command::Tyre(args) => tyre::run(args),
     };
     match res {
