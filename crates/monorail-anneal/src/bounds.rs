@@ -71,6 +71,14 @@ impl Bounds {
         (self.lower[j] + self.width(j) * u).clamp(self.lower[j], self.upper[j])
     }
 
+    /// Clamps a trial coordinate to `[lower[j], upper[j]]` (non-finite input: the centre).
+    pub fn clamp(&self, j: usize, value: f64) -> f64 {
+        if value.is_nan() {
+            return 0.5 * (self.lower[j] + self.upper[j]);
+        }
+        value.clamp(self.lower[j], self.upper[j])
+    }
+
     /// Folds a trial coordinate back into `[lower[j], upper[j]]` by mirror reflection at the faces,
     /// repeated as often as needed (a triangle wave of period twice the width).
     ///

@@ -60,6 +60,18 @@ pub enum StepDistribution {
     Gaussian,
 }
 
+/// How a trial coordinate outside [b_b, b_s] is brought back (Eqs. 59–60; METHOD.md §6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[non_exhaustive]
+pub enum Boundary {
+    /// Mirror at the faces ([`crate::Bounds::reflect`]): the proposal stays symmetric, no
+    /// probability mass piles up on a face.
+    Reflect,
+    /// Set to the nearest face ([`crate::Bounds::clamp`]): a face is proposed with finite
+    /// probability, which helps when optima lie on the bounds.
+    Clamp,
+}
+
 /// Which coordinates one trial perturbs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[non_exhaustive]
@@ -79,12 +91,14 @@ pub enum Neighbourhood {
 ///
 /// which shrinks with temperature. With `exponent` = ½ the typical energy change of a move in
 /// a quadratic basin falls in proportion to T, so the acceptance ratio there stays roughly
-/// constant while the search contracts. The trial coordinate is then reflected into the box
-/// ([`crate::Bounds::reflect`]).
+/// constant while the search contracts. The trial coordinate is then brought back into the box
+/// by `boundary`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct StepConfig {
     /// Distribution of z.
     pub distribution: StepDistribution,
+    /// What happens to a trial coordinate outside the box (Eqs. 59–60).
+    pub boundary: Boundary,
     /// Coordinates moved per trial.
     pub neighbourhood: Neighbourhood,
     /// σ at T = T_i, as a fraction of each dimension's width (> 0).
@@ -209,7 +223,7 @@ impl MssaConfig {
             target_value: None,
             seed,
             stream_offset: 0,
-            parallelism: Parallelism::Rayon,
+            parallelism: Parallelism::CurrentPool,
             checkpoint_every_batches: None,
         }
     }
@@ -236,7 +250,7 @@ impl MssaConfig {
             target_value: None,
             seed,
             stream_offset: 0,
-            parallelism: Parallelism::Rayon,
+            parallelism: Parallelism::CurrentPool,
             checkpoint_every_batches: None,
         }
     }
@@ -252,6 +266,7 @@ impl MssaConfig {
     fn default_step() -> StepConfig {
         StepConfig {
             distribution: StepDistribution::Cauchy,
+            boundary: Boundary::Reflect,
             neighbourhood: Neighbourhood::OneCoordinate,
             initial_scale: 0.1,
             exponent: 0.5,

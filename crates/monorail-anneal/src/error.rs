@@ -64,6 +64,14 @@ pub enum AnnealError {
         /// Evaluations spent.
         n_evaluations: u64,
     },
+    /// The private thread pool of `Parallelism::Threads` could not be built.
+    #[error("could not build a pool of {n_threads} threads: {message}")]
+    ThreadPool {
+        /// Threads asked for.
+        n_threads: usize,
+        /// rayon's reason.
+        message: String,
+    },
     /// A checkpoint does not belong to this problem (other box).
     #[error(
         "checkpoint was taken on other bounds (dimension {checkpoint_dim}) than the problem's (dimension {problem_dim})"

@@ -17,7 +17,7 @@ use crate::{
     config::Stagnation,
     error::AnnealError,
     observer::{InvalidPoint, NewBest, Observer},
-    problem::{Failure, Parallelism, Problem},
+    problem::{Evaluator, Failure, Parallelism, Problem},
     report::{EvaluationStats, StopReason},
     rng::{design_stream, index, uniform01},
 };
@@ -71,7 +71,7 @@ impl GaConfig {
             stagnation: None,
             target_value: None,
             seed,
-            parallelism: Parallelism::Rayon,
+            parallelism: Parallelism::CurrentPool,
         }
     }
 
@@ -193,7 +193,8 @@ where
     let mut next_values = vec![f64::INFINITY; n_pop];
     let mut order: Vec<usize> = (0..n_pop).collect();
 
-    problem.evaluate_batch(&population, &mut results, config.parallelism);
+    let evaluator = Evaluator::new(config.parallelism)?;
+    evaluator.evaluate(problem, &population, &mut results);
     let n_invalid = run.absorb(&population, &mut results, &mut values, dim, observer);
     let mut flow = run.record(0, &values, n_invalid, observer);
     let mut stagnation_reference = run.best_value;
@@ -264,7 +265,7 @@ where
             }
         }
 
-        problem.evaluate_batch(&offspring, &mut results[..n_offspring], config.parallelism);
+        evaluator.evaluate(problem, &offspring, &mut results[..n_offspring]);
         let n_invalid = run.absorb(
             &offspring,
             &mut results[..n_offspring],

@@ -24,8 +24,8 @@ mod tests;
 pub use crate::{
     bounds::Bounds,
     config::{
-        FinalTemperature, InitialTemperature, MssaConfig, Neighbourhood, Preset, Stagnation,
-        StartDesign, StepConfig, StepDistribution,
+        Boundary, FinalTemperature, InitialTemperature, MssaConfig, Neighbourhood, Preset,
+        Stagnation, StartDesign, StepConfig, StepDistribution,
     },
     error::AnnealError,
     functions::{EQ50_MINIMUM, TestFunction, TestProblem},

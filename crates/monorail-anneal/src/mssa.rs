@@ -12,10 +12,13 @@ use serde::{Deserialize, Serialize};
 
 use crate::{
     bounds::Bounds,
-    config::{FinalTemperature, InitialTemperature, MssaConfig, Neighbourhood, StepDistribution},
+    config::{
+        Boundary, FinalTemperature, InitialTemperature, MssaConfig, Neighbourhood, StepConfig,
+        StepDistribution,
+    },
     error::AnnealError,
     observer::{InvalidPoint, NewBest, Observer},
-    problem::{Failure, Problem},
+    problem::{Evaluator, Failure, Problem},
     report::{ChainLevelRecord, ChainReport, EvaluationStats, LevelRecord, MssaReport, StopReason},
     rng::{chain_stream, index, standard_cauchy, standard_normal, uniform01},
     starts::draw_starts,
@@ -233,8 +236,11 @@ where
     state.check_against(problem.bounds())?;
     let n = state.chains.len();
     let dim = state.bounds.dim();
-    let mut work =
-        Work { candidates: vec![0.0; n * dim], results: (0..n).map(|_| Ok(f64::NAN)).collect() };
+    let mut work = Work {
+        candidates: vec![0.0; n * dim],
+        results: (0..n).map(|_| Ok(f64::NAN)).collect(),
+        evaluator: Evaluator::new(state.config.parallelism)?,
+    };
     while !state.is_finished() {
         step(problem, &mut state, &mut work, observer)?;
     }
@@ -245,6 +251,7 @@ where
 struct Work<E> {
     candidates: Vec<f64>,
     results: Vec<Result<f64, E>>,
+    evaluator: Evaluator,
 }
 
 /// Advances the state by one batch (or one bookkeeping transition).
@@ -517,19 +524,19 @@ fn propose_all(state: &mut MssaState, candidates: &mut [f64], scale: f64) {
     let dim = state.bounds.dim();
     let step = state.config.step;
     for (chain, row) in state.chains.iter_mut().zip(candidates.chunks_exact_mut(dim)) {
-        propose(&state.bounds, step.distribution, step.neighbourhood, scale, chain, row);
+        propose(&state.bounds, &step, scale, chain, row);
     }
 }
 
 #[inline]
 fn propose(
     bounds: &Bounds,
-    distribution: StepDistribution,
-    neighbourhood: Neighbourhood,
+    step: &StepConfig,
     scale: f64,
     chain: &mut ChainState,
     row: &mut [f64],
 ) {
+    let StepConfig { distribution, boundary, neighbourhood, .. } = *step;
     let rng = &mut chain.rng;
     if chain.current_value == f64::INFINITY {
         // No valid point yet (invalid start): a perturbation of an invalid point means little
@@ -545,7 +552,11 @@ fn propose(
             StepDistribution::Cauchy => standard_cauchy(rng),
             StepDistribution::Gaussian => standard_normal(rng),
         };
-        row[j] = bounds.reflect(j, chain.current_x[j] + scale * bounds.width(j) * z);
+        let trial = chain.current_x[j] + scale * bounds.width(j) * z;
+        row[j] = match boundary {
+            Boundary::Reflect => bounds.reflect(j, trial),
+            Boundary::Clamp => bounds.clamp(j, trial),
+        };
     };
     match neighbourhood {
         Neighbourhood::OneCoordinate => {
@@ -561,7 +572,7 @@ fn propose(
 }
 
 fn evaluate<P: Problem + ?Sized>(problem: &P, state: &mut MssaState, work: &mut Work<P::Error>) {
-    problem.evaluate_batch(&work.candidates, &mut work.results, state.config.parallelism);
+    work.evaluator.evaluate(problem, &work.candidates, &mut work.results);
     state.stats.n_evaluations += work.results.len() as u64;
     state.stats.n_batches += 1;
 }

@@ -1,23 +1,27 @@
 //! The problem interface: a bounded box and a fallible objective evaluated on batches of points.
 
+use std::num::NonZeroUsize;
+
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::bounds::Bounds;
+use crate::{bounds::Bounds, error::AnnealError};
 
-/// How a batch of candidate points is evaluated.
+/// How the points of a batch are evaluated.
 ///
-/// `Rayon` runs the points of a batch on the *current* rayon pool: the caller chooses the thread
-/// count by calling the optimiser inside `ThreadPool::install` (the library never builds or
-/// configures a global pool). Results are written in index order and reduced sequentially, so
-/// the outcome is bit-identical for any thread count.
+/// Results are written in index order and reduced sequentially, so the outcome is bit-identical
+/// for every choice and thread count. The library never configures rayon's global pool.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[non_exhaustive]
 pub enum Parallelism {
-    /// Evaluate the points of a batch one after the other on the calling thread.
+    /// One after the other on the calling thread.
     Sequential,
-    /// Evaluate the points of a batch in parallel on the current rayon pool.
-    Rayon,
+    /// In parallel on the rayon pool the caller runs in: the global pool, or the caller's own
+    /// pool when the optimiser is called inside `ThreadPool::install`.
+    CurrentPool,
+    /// In parallel on a private pool of this many threads, built once per run. Only the batch
+    /// evaluation runs there; the observer stays on the calling thread.
+    Threads(NonZeroUsize),
 }
 
 /// A bounded minimisation problem with a fallible objective.
@@ -54,12 +58,47 @@ pub trait Problem: Sync {
                     *slot = self.evaluate(x);
                 }
             }
-            Parallelism::Rayon => {
+            // The optimisers have already entered the private pool of `Threads`.
+            Parallelism::CurrentPool | Parallelism::Threads(_) => {
                 points
                     .par_chunks_exact(dim)
                     .zip(out.par_iter_mut())
                     .for_each(|(x, slot)| *slot = self.evaluate(x));
             }
+        }
+    }
+}
+
+/// The private pool of [`Parallelism::Threads`], built once per run.
+pub(crate) struct Evaluator {
+    parallelism: Parallelism,
+    pool: Option<rayon::ThreadPool>,
+}
+
+impl Evaluator {
+    /// Builds the pool if `parallelism` asks for one.
+    pub(crate) fn new(parallelism: Parallelism) -> Result<Self, AnnealError> {
+        let pool = match parallelism {
+            Parallelism::Threads(n) => {
+                Some(rayon::ThreadPoolBuilder::new().num_threads(n.get()).build().map_err(
+                    |err| AnnealError::ThreadPool { n_threads: n.get(), message: err.to_string() },
+                )?)
+            }
+            Parallelism::Sequential | Parallelism::CurrentPool => None,
+        };
+        Ok(Self { parallelism, pool })
+    }
+
+    /// Evaluates one batch (row-major `points`, one result per row) with `problem`.
+    pub(crate) fn evaluate<P: Problem + ?Sized>(
+        &self,
+        problem: &P,
+        points: &[f64],
+        out: &mut [Result<f64, P::Error>],
+    ) {
+        match &self.pool {
+            Some(pool) => pool.install(|| problem.evaluate_batch(points, out, self.parallelism)),
+            None => problem.evaluate_batch(points, out, self.parallelism),
         }
     }
 }

@@ -177,6 +177,7 @@ fn eq50_minimum_is_attained_and_not_beaten() {
 fn step_scale_shrinks_as_documented() {
     let step = StepConfig {
         distribution: StepDistribution::Cauchy,
+        boundary: crate::Boundary::Reflect,
         neighbourhood: crate::Neighbourhood::OneCoordinate,
         initial_scale: 0.1,
         exponent: 0.5,

@@ -15,7 +15,7 @@ fn mssa_history_is_identical_on_one_and_two_threads() {
     let mut config = MssaConfig::default_preset(6, 99);
     config.trials_per_level = 30;
     config.cooling_factor = 0.7;
-    config.parallelism = Parallelism::Rayon;
+    config.parallelism = Parallelism::CurrentPool;
     let run = |n_threads| {
         pool(n_threads).install(|| minimise(&problem, &config, &mut NoopObserver)).expect("run")
     };
@@ -27,6 +27,10 @@ fn mssa_history_is_identical_on_one_and_two_threads() {
     sequential.parallelism = Parallelism::Sequential;
     let seq = minimise(&problem, &sequential, &mut NoopObserver).expect("run");
     assert_eq!(format!("{seq:?}"), one, "sequential evaluation gives the same run");
+    let mut private = config.clone();
+    private.parallelism = Parallelism::Threads(std::num::NonZeroUsize::new(2).expect("2 > 0"));
+    let private = minimise(&problem, &private, &mut NoopObserver).expect("run");
+    assert_eq!(format!("{private:?}"), one, "a private 2-thread pool gives the same run");
 }
 
 #[test]
