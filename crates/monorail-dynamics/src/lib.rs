@@ -6,6 +6,7 @@
 
 mod error;
 mod ode;
+pub mod vehicle;
 
 pub use crate::{
     error::DynamicsError,
