@@ -4,12 +4,11 @@
 use std::sync::Arc;
 
 use rand_xoshiro::{Xoshiro256PlusPlus, rand_core::SeedableRng};
-use rustfft::FftPlanner;
 
 use crate::{
     error::TrackError,
     psd::{Direction, GermanLevel, Psd, RailwayPsd, WavelengthBand},
-    synthesis::{SynthesisMethod, synthesise_with_planner},
+    synthesis::{FftWorkspace, SynthesisMethod, synthesise_into},
 };
 
 /// One of the four surfaces the tyres touch (the paper's Fig. 2 (a)–(d)).
@@ -165,13 +164,6 @@ impl GuidewayConfig {
     }
 }
 
-/// Values and slopes of the four rails at one grid point, in [`Rail::ALL`] order.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct GridPoint {
-    value_m: [f64; 4],
-    slope: [f64; 4],
-}
-
 /// Four rail profiles on one uniform grid, with O(1), allocation-free sampling.
 ///
 /// **Interpolation:** cubic Hermite between grid points, with node slopes from central
@@ -185,14 +177,19 @@ struct GridPoint {
 /// **Outside the grid** the profile is held constant (value of the end point, slope 0). Check
 /// [`Guideway::x_range_m`] when laying out a run. A NaN position gives NaN.
 ///
-/// The data are stored point-major (all four rails' value and slope at a grid point are 64
-/// contiguous bytes), so one 4-rail evaluation touches two cache lines.
+/// The values are stored point-major (the four rails at one grid point are 32 contiguous
+/// bytes), with one ghost row at each end (linear extrapolation, which turns the central
+/// difference there into the one-sided one). An evaluation reads the four rows around its
+/// cell, 128 contiguous bytes, and computes the node slopes on the fly: no branches, no
+/// allocation.
 #[derive(Debug, Clone)]
 pub struct Guideway {
     x_start_m: f64,
     spacing_m: f64,
     inv_spacing_per_m: f64,
-    points: Vec<GridPoint>,
+    /// Grid values, rail-interleaved: row r + 1 is grid point r; rows 0 and n + 1 are ghosts.
+    rows: Vec<[f64; 4]>,
+    n_points: usize,
     geometry: TrackGeometry,
 }
 
@@ -205,24 +202,33 @@ impl Guideway {
         check_position("x_start_m", config.x_start_m, false)?;
         check_position("fade_in_m", config.fade_in_m, true)?;
         let n_points = n_points_for(config.length_m, config.spacing_m)?;
-        let mut planner = FftPlanner::new();
-        let mut profiles: [Vec<f64>; 4] = Default::default();
+        // Rows are filled in place, rail by rail (row j + 1 is grid point j; ghosts last).
+        let mut rows = vec![[0.0; 4]; n_points + 2];
+        let mut workspace = FftWorkspace::default();
         for rail in Rail::ALL {
             let rail_config = &config.rails[rail.index()];
-            let mut rng = rail_rng(config.seed, rail);
-            let mut profile = synthesise_with_planner(
+            let r = rail.index();
+            synthesise_into(
                 rail_config.psd.as_ref(),
                 &rail_config.band,
                 rail_config.method,
                 config.spacing_m,
                 n_points,
-                &mut rng,
-                &mut planner,
+                &mut rail_rng(config.seed, rail),
+                &mut workspace,
+                |j, z| rows[j + 1][r] = z,
             )?;
-            apply_fade_in(&mut profile, config.spacing_m, config.fade_in_m);
-            profiles[rail.index()] = profile;
         }
-        Self::assemble(config.x_start_m, config.spacing_m, &profiles, config.geometry)
+        apply_fade_in(&mut rows[1..=n_points], config.spacing_m, config.fade_in_m);
+        fill_ghost_rows(&mut rows);
+        Ok(Self {
+            x_start_m: config.x_start_m,
+            spacing_m: config.spacing_m,
+            inv_spacing_per_m: 1.0 / config.spacing_m,
+            rows,
+            n_points,
+            geometry: config.geometry,
+        })
     }
 
     /// Builds a straight guideway from given (e.g. measured) profiles: `profiles[r]` is rail
@@ -262,57 +268,60 @@ impl Guideway {
         profiles: &[P; 4],
         geometry: TrackGeometry,
     ) -> Result<Self, TrackError> {
-        let n_points = profiles[0].as_ref().len();
-        let mut points = vec![GridPoint { value_m: [0.0; 4], slope: [0.0; 4] }; n_points];
-        let inv_spacing_per_m = 1.0 / spacing_m;
-        for (rail_idx, profile) in profiles.iter().enumerate() {
-            let values = profile.as_ref();
-            for (point, &value) in points.iter_mut().zip(values) {
-                point.value_m[rail_idx] = value;
-            }
-            points[0].slope[rail_idx] = (values[1] - values[0]) * inv_spacing_per_m;
-            points[n_points - 1].slope[rail_idx] =
-                (values[n_points - 1] - values[n_points - 2]) * inv_spacing_per_m;
-            for idx in 1..n_points - 1 {
-                points[idx].slope[rail_idx] =
-                    (values[idx + 1] - values[idx - 1]) * (0.5 * inv_spacing_per_m);
-            }
-        }
-        Ok(Self { x_start_m, spacing_m, inv_spacing_per_m, points, geometry })
+        let columns: [&[f64]; 4] = std::array::from_fn(|r| profiles[r].as_ref());
+        let n_points = columns[0].len();
+        let mut rows = Vec::with_capacity(n_points + 2);
+        rows.push([0.0; 4]);
+        rows.extend((0..n_points).map(|idx| std::array::from_fn(|r| columns[r][idx])));
+        rows.push([0.0; 4]);
+        fill_ghost_rows(&mut rows);
+        Ok(Self {
+            x_start_m,
+            spacing_m,
+            inv_spacing_per_m: 1.0 / spacing_m,
+            rows,
+            n_points,
+            geometry,
+        })
     }
 
     /// Locates x: (left grid index, local coordinate u ∈ [0, 1], 1 inside the grid else 0).
     #[inline]
     fn locate(&self, x_m: f64) -> (usize, f64, f64) {
         let t = (x_m - self.x_start_m) * self.inv_spacing_per_m;
-        let t_max = (self.points.len() - 1) as f64;
+        let t_max = (self.n_points - 1) as f64;
         let t_clamped = t.clamp(0.0, t_max);
         // `as usize` saturates and maps NaN to 0; NaN then flows through u into the result.
-        let idx = (t_clamped as usize).min(self.points.len() - 2);
+        let idx = (t_clamped as usize).min(self.n_points - 2);
         let u = t_clamped - idx as f64;
         let inside = if t_clamped == t { 1.0 } else { 0.0 };
         (idx, u, inside)
+    }
+
+    /// The four rows around cell `idx` (grid points idx − 1 … idx + 2, ghosts at the ends).
+    #[inline]
+    fn stencil(&self, idx: usize) -> &[[f64; 4]; 4] {
+        // Rows idx … idx + 3 hold grid points idx − 1 … idx + 2; idx ≤ n − 2 keeps them in range.
+        self.rows[idx..idx + 4].try_into().expect("invariant: idx <= n_points - 2")
     }
 
     /// Irregularity value and slope of `rail` at track position `x_m` (m). O(1), no allocation.
     #[inline]
     pub fn sample(&self, rail: Rail, x_m: f64) -> RailSample {
         let (idx, u, inside) = self.locate(x_m);
-        let basis = HermiteBasis::new(u, self.spacing_m, self.inv_spacing_per_m);
-        let (p0, p1) = (&self.points[idx], &self.points[idx + 1]);
+        let basis = HermiteBasis::new(u, self.inv_spacing_per_m);
+        let [pm, p0, p1, p2] = self.stencil(idx);
         let r = rail.index();
-        basis.eval(p0.value_m[r], p0.slope[r], p1.value_m[r], p1.slope[r], inside)
+        basis.eval(pm[r], p0[r], p1[r], p2[r], inside)
     }
 
     /// All four rails at `x_m` (m), in [`Rail::ALL`] order. O(1), no allocation.
     #[inline]
     pub fn sample_all(&self, x_m: f64) -> [RailSample; 4] {
         let (idx, u, inside) = self.locate(x_m);
-        let basis = HermiteBasis::new(u, self.spacing_m, self.inv_spacing_per_m);
-        let (p0, p1) = (&self.points[idx], &self.points[idx + 1]);
-        std::array::from_fn(|r| {
-            basis.eval(p0.value_m[r], p0.slope[r], p1.value_m[r], p1.slope[r], inside)
-        })
+        let basis = HermiteBasis::new(u, self.inv_spacing_per_m);
+        let [pm, p0, p1, p2] = self.stencil(idx);
+        std::array::from_fn(|r| basis.eval(pm[r], p0[r], p1[r], p2[r], inside))
     }
 
     /// Design geometry at `x_m` (m): zero curvature and cant on straight track.
@@ -334,12 +343,12 @@ impl Guideway {
 
     /// Number of grid points.
     pub fn n_points(&self) -> usize {
-        self.points.len()
+        self.n_points
     }
 
     /// Positions of the first and last grid points, in m.
     pub fn x_range_m(&self) -> (f64, f64) {
-        let x_end_m = self.x_start_m + (self.points.len() - 1) as f64 * self.spacing_m;
+        let x_end_m = self.x_start_m + (self.n_points - 1) as f64 * self.spacing_m;
         (self.x_start_m, x_end_m)
     }
 
@@ -350,50 +359,53 @@ impl Guideway {
 
     /// Value of `rail` at grid point `idx`, in m (`None` past the end).
     pub fn grid_value_m(&self, rail: Rail, idx: usize) -> Option<f64> {
-        self.points.get(idx).map(|p| p.value_m[rail.index()])
+        (idx < self.n_points).then(|| self.rows[idx + 1][rail.index()])
     }
 
     /// The grid values of `rail`, in m (a copy; for output and PSD checks, not for hot loops).
     pub fn profile_m(&self, rail: Rail) -> Vec<f64> {
-        self.points.iter().map(|p| p.value_m[rail.index()]).collect()
+        self.rows[1..=self.n_points].iter().map(|row| row[rail.index()]).collect()
     }
 }
 
-/// Cubic Hermite basis at local coordinate u, for values (p0, p1) and slopes (m0, m1).
+/// Cubic Hermite basis at local coordinate u, applied to the four values around a cell with
+/// node slopes m₀ = (p₁ − p₋₁)/2h and m₁ = (p₂ − p₀)/2h (Catmull–Rom). Written directly in
+/// the four values: value = Σ wᵢ pᵢ, slope = Σ dᵢ pᵢ.
 #[derive(Debug, Clone, Copy)]
 struct HermiteBasis {
-    h00: f64,
-    h10: f64,
-    h01: f64,
-    h11: f64,
-    d00: f64,
-    d10: f64,
-    d01: f64,
-    d11: f64,
+    weights: [f64; 4],
+    slope_weights: [f64; 4],
 }
 
 impl HermiteBasis {
     #[inline]
-    fn new(u: f64, spacing_m: f64, inv_spacing_per_m: f64) -> Self {
+    fn new(u: f64, inv_spacing_per_m: f64) -> Self {
         let u2 = u * u;
         let u3 = u2 * u;
+        // Standard basis (h00, h10·h, h01, h11·h) with m·h = (p₊ − p₋)/2.
+        let h00 = 2.0 * u3 - 3.0 * u2 + 1.0;
+        let h10 = 0.5 * (u3 - 2.0 * u2 + u);
+        let h01 = -2.0 * u3 + 3.0 * u2;
+        let h11 = 0.5 * (u3 - u2);
+        // Their u-derivatives, divided by h for d/dx.
+        let d00 = (6.0 * u2 - 6.0 * u) * inv_spacing_per_m;
+        let d10 = 0.5 * (3.0 * u2 - 4.0 * u + 1.0) * inv_spacing_per_m;
+        let d01 = (-6.0 * u2 + 6.0 * u) * inv_spacing_per_m;
+        let d11 = 0.5 * (3.0 * u2 - 2.0 * u) * inv_spacing_per_m;
         Self {
-            h00: 2.0 * u3 - 3.0 * u2 + 1.0,
-            h10: (u3 - 2.0 * u2 + u) * spacing_m,
-            h01: -2.0 * u3 + 3.0 * u2,
-            h11: (u3 - u2) * spacing_m,
-            d00: (6.0 * u2 - 6.0 * u) * inv_spacing_per_m,
-            d10: 3.0 * u2 - 4.0 * u + 1.0,
-            d01: (-6.0 * u2 + 6.0 * u) * inv_spacing_per_m,
-            d11: 3.0 * u2 - 2.0 * u,
+            // p₋₁ enters through −m₀, p₀ through h00 and −m₁, p₁ through h01 and +m₀, p₂ through +m₁.
+            weights: [-h10, h00 - h11, h01 + h10, h11],
+            slope_weights: [-d10, d00 - d11, d01 + d10, d11],
         }
     }
 
     #[inline]
-    fn eval(&self, p0: f64, m0: f64, p1: f64, m1: f64, inside: f64) -> RailSample {
+    fn eval(&self, pm: f64, p0: f64, p1: f64, p2: f64, inside: f64) -> RailSample {
+        let [w0, w1, w2, w3] = self.weights;
+        let [d0, d1, d2, d3] = self.slope_weights;
         RailSample {
-            value_m: self.h00 * p0 + self.h10 * m0 + self.h01 * p1 + self.h11 * m1,
-            slope: (self.d00 * p0 + self.d10 * m0 + self.d01 * p1 + self.d11 * m1) * inside,
+            value_m: w0 * pm + w1 * p0 + w2 * p1 + w3 * p2,
+            slope: (d0 * pm + d1 * p0 + d2 * p1 + d3 * p2) * inside,
         }
     }
 }
@@ -422,15 +434,29 @@ pub(crate) fn n_points_for(length_m: f64, spacing_m: f64) -> Result<usize, Track
     Ok(n_intervals + 1)
 }
 
-fn apply_fade_in(profile: &mut [f64], spacing_m: f64, fade_in_m: f64) {
+/// Ghost rows p₋₁ = 2p₀ − p₁ and p_n = 2p_{n−1} − p_{n−2}: the central difference at an end
+/// node then equals the one-sided difference into the grid.
+fn fill_ghost_rows(rows: &mut [[f64; 4]]) {
+    let last = rows.len() - 1;
+    for r in 0..4 {
+        rows[0][r] = 2.0 * rows[1][r] - rows[2][r];
+        rows[last][r] = 2.0 * rows[last - 1][r] - rows[last - 2][r];
+    }
+}
+
+/// Multiplies the first `fade_in_m` of the grid rows by ½(1 − cos(π x/fade)).
+fn apply_fade_in(rows: &mut [[f64; 4]], spacing_m: f64, fade_in_m: f64) {
     if fade_in_m <= 0.0 {
         return;
     }
-    for (idx, z) in profile.iter_mut().enumerate() {
+    for (idx, row) in rows.iter_mut().enumerate() {
         let x_m = idx as f64 * spacing_m;
         if x_m >= fade_in_m {
             break;
         }
-        *z *= 0.5 * (1.0 - (std::f64::consts::PI * x_m / fade_in_m).cos());
+        let weight = 0.5 * (1.0 - (std::f64::consts::PI * x_m / fade_in_m).cos());
+        for z in row.iter_mut() {
+            *z *= weight;
+        }
     }
 }

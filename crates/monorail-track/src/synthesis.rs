@@ -31,7 +31,7 @@ pub enum SynthesisMethod {
         n_harmonics: usize,
     },
     /// Inverse FFT: cosines at the FFT bins Ω_k = k·ΔΩ, ΔΩ = 2π/(N_fft Δx), with
-    /// N_fft = the next power of two ≥ max(n_points, 16 λmax/Δx); each bin weighted by the
+    /// N_fft = the smallest even 2^a·3^b·5^c ≥ max(n_points, 16 λmax/Δx); each bin weighted by the
     /// width w_k of its cell [Ω_k ± ΔΩ/2] inside the band (midpoint rule on the exact band);
     /// evaluated by one real inverse FFT of length N_fft (a complex FFT of N_fft/2 points).
     /// The profile is the first n_points of one period N_fft·Δx ≥ 16 λmax. Cost O(N_fft log N_fft).
@@ -77,20 +77,41 @@ pub fn synthesise_profile(
     n_points: usize,
     rng: &mut Xoshiro256PlusPlus,
 ) -> Result<Vec<f64>, TrackError> {
-    let mut planner = FftPlanner::new();
-    synthesise_with_planner(psd, band, method, spacing_m, n_points, rng, &mut planner)
+    let mut profile = vec![0.0; n_points];
+    let mut workspace = FftWorkspace::default();
+    synthesise_into(psd, band, method, spacing_m, n_points, rng, &mut workspace, |j, z| {
+        profile[j] = z;
+    })?;
+    Ok(profile)
 }
 
-/// [`synthesise_profile`] with a caller's FFT planner, so several rails share the plans.
-pub(crate) fn synthesise_with_planner(
+/// FFT plans and buffers reused across the rails of one guideway (no per-rail allocation of
+/// the 2 × N/2 complex work arrays, whose page faults otherwise cost as much as the FFT).
+pub(crate) struct FftWorkspace {
+    planner: FftPlanner<f64>,
+    /// After [`fft_profile_into`]: y_m = z_{2m} + i z_{2m+1}.
+    pub(crate) buffer: Vec<Complex<f64>>,
+    scratch: Vec<Complex<f64>>,
+}
+
+impl Default for FftWorkspace {
+    fn default() -> Self {
+        Self { planner: FftPlanner::new(), buffer: Vec::new(), scratch: Vec::new() }
+    }
+}
+
+/// Validates, synthesises, and hands sample j to `sink(j, z_j)` for j = 0 … n_points − 1 in
+/// order.
+pub(crate) fn synthesise_into(
     psd: &dyn Psd,
     band: &WavelengthBand,
     method: SynthesisMethod,
     spacing_m: f64,
     n_points: usize,
     rng: &mut Xoshiro256PlusPlus,
-    planner: &mut FftPlanner<f64>,
-) -> Result<Vec<f64>, TrackError> {
+    workspace: &mut FftWorkspace,
+    mut sink: impl FnMut(usize, f64),
+) -> Result<(), TrackError> {
     check_grid(band, spacing_m, n_points)?;
     band.check_within(psd)?;
     match method {
@@ -99,14 +120,21 @@ pub(crate) fn synthesise_with_planner(
                 return Err(TrackError::ZeroHarmonics);
             }
             let harmonics = draw_harmonics(psd, band, n_harmonics, rng);
-            Ok(sum_harmonics(&harmonics, spacing_m, n_points))
+            for (j, z) in sum_harmonics(&harmonics, spacing_m, n_points).into_iter().enumerate() {
+                sink(j, z);
+            }
         }
         SynthesisMethod::InverseFft => {
             let n_fft = fft_len(band, spacing_m, n_points);
             let bins = draw_fft_bins(psd, band, spacing_m, n_fft, rng);
-            Ok(fft_profile(&bins, n_fft, n_points, planner))
+            fft_profile_into(&bins, n_fft, workspace);
+            let samples = workspace.buffer.iter().flat_map(|y| [y.re, y.im]);
+            for (j, z) in samples.take(n_points).enumerate() {
+                sink(j, z);
+            }
         }
     }
+    Ok(())
 }
 
 /// One cosine a·cos(Ω x + φ).
@@ -185,12 +213,34 @@ pub(crate) fn sum_harmonics(harmonics: &[Harmonic], spacing_m: f64, n_points: us
     profile
 }
 
-/// FFT length: the next power of two ≥ max(n_points, 16·λmax/Δx), and ≥ 4.
+/// FFT length: the smallest even 2^a·3^b·5^c ≥ max(n_points, 16·λmax/Δx) (and ≥ 4). Such
+/// lengths are fast in rustfft and waste less than a power of two (400 001 → 405 000 rather
+/// than 524 288).
 pub(crate) fn fft_len(band: &WavelengthBand, spacing_m: f64, n_points: usize) -> usize {
     let min_period_points = (16.0 * band.lambda_max_m() / spacing_m).ceil();
     // Saturating float-to-int conversion; absurd requests fail on allocation, not here.
     let min_points = n_points.max(min_period_points as usize).max(4);
-    min_points.next_power_of_two()
+    smallest_smooth_even_at_least(min_points)
+}
+
+/// The smallest 2^a·3^b·5^c with a ≥ 1 that is ≥ n.
+pub(crate) fn smallest_smooth_even_at_least(n: usize) -> usize {
+    let mut best = n.next_power_of_two().max(2);
+    let mut p5 = 1usize;
+    while p5 < best {
+        let mut p35 = p5;
+        while p35 < best {
+            // Smallest 2^a·p35 ≥ n with a ≥ 1.
+            let mut candidate = 2 * p35;
+            while candidate < n {
+                candidate *= 2;
+            }
+            best = best.min(candidate);
+            p35 *= 3;
+        }
+        p5 *= 5;
+    }
+    best
 }
 
 /// One FFT bin: index k (cosine at Ω = k·2π/(N_fft Δx)) and its complex amplitude a·e^{iφ}.
@@ -228,22 +278,20 @@ pub(crate) fn draw_fft_bins(
     bins
 }
 
-/// Evaluates z_j = Re Σ_k c_k e^{2πi k j/N} for j < n_points by a real inverse FFT of length
-/// N = `n_fft`, done as one complex FFT of M = N/2 points (y_m = z_{2m} + i z_{2m+1}):
-/// with X the spectrum of z, E_k = (X_k + X̄_{M−k})/2 and O_k = (X_k − X̄_{M−k})·e^{2πik/N}/2
-/// are the spectra of the even and odd samples, and y = IDFT_M(E + iO). Only the bins present
-/// are touched, so the set-up is O(n_bins) and the FFT dominates.
-pub(crate) fn fft_profile(
-    bins: &[FftBin],
-    n_fft: usize,
-    n_points: usize,
-    planner: &mut FftPlanner<f64>,
-) -> Vec<f64> {
+/// Evaluates z_j = Re Σ_k c_k e^{2πi k j/N} for all j < N = `n_fft` by a real inverse FFT,
+/// done as one complex FFT of M = N/2 points whose output is y_m = z_{2m} + i z_{2m+1}
+/// (left in `workspace.buffer`): with X the spectrum of z, E_k = (X_k + X̄_{M−k})/2 and
+/// O_k = (X_k − X̄_{M−k})·e^{2πik/N}/2 are the spectra of the even and odd samples, and
+/// y = IDFT_M(E + iO). Only the bins present are touched, so the set-up is O(n_bins) and the
+/// FFT dominates.
+pub(crate) fn fft_profile_into(bins: &[FftBin], n_fft: usize, workspace: &mut FftWorkspace) {
     let half = n_fft / 2;
     // Spectrum of z in the 1/N-normalised convention: z_j = (1/N) Σ X_k e^{2πikj/N} with
     // X_k = (N/2)c_k for the positive bin and its conjugate at N−k. The (2/N) of the half-length
     // inverse and the N/2 cancel, so we fill with c_k directly.
-    let mut buffer = vec![Complex::new(0.0, 0.0); half];
+    let buffer = &mut workspace.buffer;
+    buffer.clear();
+    buffer.resize(half, Complex::new(0.0, 0.0));
     let i_unit: Complex<f64> = Complex::i();
     // t_k = e^{2πik/N}
     let twiddle = |k: usize| Complex::<f64>::from_polar(1.0, 2.0 * PI * k as f64 / n_fft as f64);
@@ -257,16 +305,7 @@ pub(crate) fn fft_profile(
         let xc = x.conj();
         buffer[k_mirror] += 0.5 * xc - i_unit * (0.5 * xc * twiddle(k_mirror));
     }
-    let fft = planner.plan_fft_inverse(half);
-    fft.process(&mut buffer);
-    let mut profile = Vec::with_capacity(n_points);
-    for y in &buffer {
-        if profile.len() < n_points {
-            profile.push(y.re);
-        }
-        if profile.len() < n_points {
-            profile.push(y.im);
-        }
-    }
-    profile
+    let fft = workspace.planner.plan_fft_inverse(half);
+    workspace.scratch.resize(fft.get_inplace_scratch_len(), Complex::new(0.0, 0.0));
+    fft.process_with_scratch(buffer, &mut workspace.scratch);
 }

@@ -11,7 +11,10 @@ use std::{f64::consts::PI, sync::Arc};
 use rand_xoshiro::{Xoshiro256PlusPlus, rand_core::SeedableRng};
 
 use crate::{
-    synthesis::{draw_fft_bins, draw_harmonics, fft_len, fft_profile, sum_harmonics},
+    synthesis::{
+        FftWorkspace, draw_fft_bins, draw_harmonics, fft_len, fft_profile_into,
+        smallest_smooth_even_at_least, sum_harmonics,
+    },
     *,
 };
 
@@ -223,10 +226,12 @@ fn fft_profile_equals_direct_cosine_sum() {
     let spacing_m = 0.25;
     let n_points = 3000;
     let n_fft = fft_len(&band, spacing_m, n_points);
-    assert_eq!(n_fft, 4096);
+    assert_eq!(n_fft, 3000); // max(3000, 16·40/0.25 = 2560) = 3000 = 2³·3·5³ is already smooth
     let bins = draw_fft_bins(&psd, &band, spacing_m, n_fft, &mut rng(3));
-    let mut planner = rustfft::FftPlanner::new();
-    let profile = fft_profile(&bins, n_fft, n_points, &mut planner);
+    let mut workspace = FftWorkspace::default();
+    fft_profile_into(&bins, n_fft, &mut workspace);
+    let profile: Vec<f64> = workspace.buffer.iter().flat_map(|y| [y.re, y.im]).collect();
+    assert_eq!(profile.len(), n_fft);
     let d_omega = 2.0 * PI / (n_fft as f64 * spacing_m);
     let sigma = band_variance_m2(&psd, &band).sqrt();
     for (j, &z) in profile.iter().enumerate() {
@@ -240,6 +245,26 @@ fn fft_profile_equals_direct_cosine_sum() {
             .sum();
         assert!((z - direct).abs() < 1e-12 * sigma, "j = {j}: fft {z}, direct {direct}");
     }
+}
+
+#[test]
+fn fft_length_is_the_smallest_smooth_even_number() {
+    let is_smooth_even = |mut m: usize| {
+        if !m.is_multiple_of(2) {
+            return false;
+        }
+        for p in [2, 3, 5] {
+            while m.is_multiple_of(p) {
+                m /= p;
+            }
+        }
+        m == 1
+    };
+    for n in 1..3000 {
+        let expected = (n.max(2)..).find(|&m| is_smooth_even(m)).expect("exists");
+        assert_eq!(smallest_smooth_even_at_least(n), expected, "n = {n}");
+    }
+    assert_eq!(smallest_smooth_even_at_least(400_001), 405_000);
 }
 
 #[test]
@@ -336,10 +361,10 @@ fn profile_variance_equals_band_integral() {
 
 #[test]
 fn rails_are_uncorrelated() {
-    // FFT guideway over 200 km at 0.2 m (one period 2^20·0.2 m = 210 km). Two independent
+    // FFT guideway over 200 km at 0.2 m (one period 1 012 500·0.2 m = 202.5 km). Two independent
     // random-phase profiles on the same bins have sample correlation Σ a_k b_k cos(Δφ_k)/…
-    // with standard deviation √(1/(2 N_eff)), N_eff = (∫G)²·P/(2π∫G²) ≈ 8 700 for the German
-    // spectrum over 1–50 m, i.e. σ_ρ ≈ 0.0076: the bound 0.05 is 6.6 σ.
+    // with standard deviation √(1/(2 N_eff)), N_eff = (∫G)²·P/(2π∫G²) ≈ 8 400 for the German
+    // spectrum over 1–50 m, i.e. σ_ρ ≈ 0.0077: the bound 0.05 is 6.5 σ.
     let config = GuidewayConfig::german(GermanLevel::LowInterference, 200_000.0, 0.2, 99);
     let guideway = Guideway::generate(&config).expect("valid");
     let profiles: Vec<Vec<f64>> = Rail::ALL.iter().map(|&r| guideway.profile_m(r)).collect();
