@@ -12,8 +12,9 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use rayon::prelude::*;
 
 use crate::{
+    bootstrap::{self, BootstrapColumns},
     error::SensitivityError,
-    estimators::{self, OutputSamples, ResampleScratch},
+    estimators::{self, OutputSamples},
     evaluate::ModelOutputs,
     normal::inverse_normal_cdf,
     parallel::Parallelism,
@@ -189,6 +190,9 @@ pub struct SensitivityReport {
     pub z: f64,
 }
 
+/// Resamples sharing one pass over the bootstrap columns.
+const RESAMPLES_PER_GROUP: usize = 4;
+
 /// Computes the indices of every output of `outputs` with bootstrap intervals.
 pub fn analyse(
     outputs: &ModelOutputs,
@@ -215,32 +219,53 @@ pub fn analyse(
     let samples: Vec<OutputSamples> =
         (0..n_outputs).map(|output_idx| OutputSamples::extract(outputs, output_idx)).collect();
 
-    // Bootstrap: each resample yields [s1, st, s2 pairs] per output.
-    let n_pairs = if second_order { d * (d - 1) / 2 } else { 0 };
-    let per_output = 2 * d + n_pairs;
+    // Bootstrap: each resample yields [s1, st, s2 pairs] per output. Resamples go in fixed
+    // groups sharing one pass over the columns; group results are collected in order.
+    let per_output = bootstrap::values_per_resample(d, second_order);
+    let columns: Vec<BootstrapColumns> =
+        samples.iter().map(|s| BootstrapColumns::new(s, second_order)).collect();
     let mut streams = Vec::with_capacity(config.n_resamples);
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(config.seed);
     for _ in 0..config.n_resamples {
         rng.jump();
         streams.push(rng.clone());
     }
-    let resamples: Vec<Vec<f64>> = config.parallelism.executor()?.install(|| {
+    let groups: Vec<Vec<Vec<f64>>> = config.parallelism.executor()?.install(|| {
         streams
-            .into_par_iter()
-            .map_init(
-                || (Vec::with_capacity(n), ResampleScratch::default()),
-                |(idx, scratch), mut stream| {
-                    idx.clear();
-                    idx.extend((0..n).map(|_| stream.random_range(0..n)));
-                    let mut out = vec![0.0; n_outputs * per_output];
-                    for (sample, chunk) in samples.iter().zip(out.chunks_exact_mut(per_output)) {
-                        estimators::estimate_resample(sample, idx, second_order, scratch, chunk);
+            .par_chunks(RESAMPLES_PER_GROUP)
+            .map(|group| {
+                let weights: Vec<Vec<f64>> = group
+                    .iter()
+                    .map(|stream| {
+                        let mut stream = stream.clone();
+                        let mut w = vec![0.0; n];
+                        for _ in 0..n {
+                            w[stream.random_range(0..n)] += 1.0;
+                        }
+                        w
+                    })
+                    .collect();
+                let mut out = vec![vec![0.0; n_outputs * per_output]; group.len()];
+                let mut per_output_out = vec![vec![0.0; per_output]; group.len()];
+                let mut scratch = Vec::new();
+                for (output_idx, (sample, cols)) in samples.iter().zip(&columns).enumerate() {
+                    bootstrap::estimate_group(
+                        sample,
+                        cols,
+                        &weights,
+                        &mut scratch,
+                        &mut per_output_out,
+                    );
+                    for (dst, src) in out.iter_mut().zip(&per_output_out) {
+                        dst[output_idx * per_output..(output_idx + 1) * per_output]
+                            .copy_from_slice(src);
                     }
-                    out
-                },
-            )
+                }
+                out
+            })
             .collect()
     });
+    let resamples: Vec<Vec<f64>> = groups.into_iter().flatten().collect();
     let conf_of = |slot: usize| -> f64 {
         if resamples.is_empty() {
             return f64::NAN;

@@ -86,6 +86,7 @@
 //! ```
 
 mod analyse;
+mod bootstrap;
 mod design;
 mod error;
 mod estimators;

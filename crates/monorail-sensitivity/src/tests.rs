@@ -799,3 +799,61 @@ fn errors_are_send_and_sync() {
     check::<SensitivityError>();
     check::<EvaluationError<std::io::Error>>();
 }
+
+#[test]
+fn weighted_bootstrap_equals_estimators_on_gathered_rows() {
+    // The bootstrap evaluates resamples as weighted sums (multiplicities); it must equal the
+    // estimators applied to the gathered rows A[r], AB[r], BA[r], B[r] (SALib's definition) up
+    // to summation order: O(1) sums of 512 terms, so 1e-12 is ample and catches any formula slip.
+    use crate::{bootstrap, estimators};
+    let model = Ishigami::standard();
+    let config = DesignConfig {
+        n_base: 512,
+        second_order: true,
+        sequence: sequence_config(Scrambling::LinearMatrixShift { seed: 21 }),
+    };
+    let design =
+        SaltelliDesign::new(&Ishigami::parameter_space(), &config, Parallelism::Sequential)
+            .expect("valid");
+    let eval = EvaluationConfig {
+        failure_policy: FailurePolicy::Fail,
+        parallelism: Parallelism::Sequential,
+    };
+    let outputs = evaluate(&model, &design, &eval, &mut ()).expect("never fails").outputs;
+    let samples = estimators::OutputSamples::extract(&outputs, 0);
+    let n = samples.n;
+    let draws: Vec<Vec<usize>> =
+        (0..3).map(|r| (0..n).map(|k| (k * 7919 + r * 104_729 + k * k) % n).collect()).collect();
+    let weights: Vec<Vec<f64>> = draws
+        .iter()
+        .map(|idx| {
+            let mut w = vec![0.0; n];
+            for k in idx {
+                w[*k] += 1.0;
+            }
+            w
+        })
+        .collect();
+    let columns = bootstrap::BootstrapColumns::new(&samples, true);
+    let per = bootstrap::values_per_resample(3, true);
+    let mut out = vec![vec![0.0; per]; 3];
+    bootstrap::estimate_group(&samples, &columns, &weights, &mut Vec::new(), &mut out);
+    for (idx, values) in draws.iter().zip(&out) {
+        let gather = |col: &[f64]| idx.iter().map(|k| col[*k]).collect::<Vec<f64>>();
+        let gathered = estimators::OutputSamples {
+            n,
+            n_params: 3,
+            ya: gather(&samples.ya),
+            yb: gather(&samples.yb),
+            yab: (0..3).flat_map(|i| gather(samples.ab(i))).collect(),
+            yba: (0..3).flat_map(|i| gather(samples.ba(i))).collect(),
+        };
+        let direct = estimators::estimate(&gathered, n, true);
+        let pairs = [direct.s2[1], direct.s2[2], direct.s2[5]];
+        let expected: Vec<f64> =
+            direct.s1.iter().chain(&direct.st).chain(&pairs).copied().collect();
+        for (got, want) in values.iter().zip(&expected) {
+            assert!((got - want).abs() < 1e-12, "{values:?} vs {expected:?}");
+        }
+    }
+}
