@@ -12,4 +12,86 @@ pub enum DynamicsError {
         /// Index of the first non-finite state entry.
         state_idx: usize,
     },
+    /// A state vector has the wrong length.
+    #[error("state vector has length {got}, the system has {expected} states")]
+    StateLength {
+        /// Expected length.
+        expected: usize,
+        /// Given length.
+        got: usize,
+    },
+
+    // ----- integration and linearisation -----
+    /// [`crate::OdeSystem::check_state`] reported a state outside the model's limits.
+    #[error("state limit exceeded at t = {time_s} s: {quantity} = {value} (limit {limit})")]
+    StateLimitExceeded {
+        /// Simulation time at which it was detected, s.
+        time_s: f64,
+        /// Which quantity exceeded its limit.
+        quantity: &'static str,
+        /// Its value, in the quantity's SI unit.
+        value: f64,
+        /// The limit it exceeded, same unit.
+        limit: f64,
+    },
+    /// The run used more wall-clock time than its budget allows.
+    #[error("wall-clock budget of {budget_s} s exceeded at t = {time_s} s (elapsed {elapsed_s} s)")]
+    WallClockBudgetExceeded {
+        /// Simulation time reached when the budget ran out, s.
+        time_s: f64,
+        /// Wall-clock time used so far, s.
+        elapsed_s: f64,
+        /// The configured budget, s.
+        budget_s: f64,
+    },
+    /// An adaptive or implicit integrator needed a step below its minimum step size.
+    #[error("step size {step_s} s fell below the minimum {min_step_s} s at t = {time_s} s")]
+    StepSizeTooSmall {
+        /// Simulation time at which it happened, s.
+        time_s: f64,
+        /// The step size that would have been needed, s.
+        step_s: f64,
+        /// The configured minimum step, s.
+        min_step_s: f64,
+    },
+    /// The run needed more steps than the configured maximum.
+    #[error("maximum number of steps {max_steps} reached at t = {time_s} s")]
+    TooManySteps {
+        /// Simulation time reached, s.
+        time_s: f64,
+        /// The configured maximum number of accepted plus rejected steps.
+        max_steps: u64,
+    },
+    /// An integrator, driver or linearisation setting is out of its valid range.
+    #[error("invalid setting {field} = {value}: must be {requirement}")]
+    InvalidSetting {
+        /// Name of the offending field, e.g. `"rel_tol"`.
+        field: &'static str,
+        /// The value given (SI unit of the field).
+        value: f64,
+        /// What the value must satisfy, e.g. `"positive and finite"`.
+        requirement: &'static str,
+    },
+    /// A system matrix passed to modal analysis is not square.
+    #[error("system matrix is {n_rows}x{n_cols}, expected a square matrix")]
+    NonSquareMatrix {
+        /// Rows.
+        n_rows: usize,
+        /// Columns.
+        n_cols: usize,
+    },
+    /// A system matrix passed to modal analysis contains NaN or infinity.
+    #[error("system matrix entry ({row}, {col}) is not finite")]
+    NonFiniteMatrix {
+        /// Row of the first non-finite entry.
+        row: usize,
+        /// Column of the first non-finite entry.
+        col: usize,
+    },
+    /// The eigenvalue solver did not converge.
+    #[error("eigen-decomposition of a {n_states}x{n_states} system matrix did not converge")]
+    EigenNoConvergence {
+        /// Dimension of the matrix.
+        n_states: usize,
+    },
 }

@@ -22,6 +22,14 @@ pub trait OdeSystem {
     fn check_state(&self, _time_s: f64, _y: &[f64]) -> StateCheck {
         StateCheck::Ok
     }
+
+    /// Writes the Jacobian `∂f/∂y` at `(time_s, y)` into `jac` (`n × n`, column `j` is the
+    /// derivative with respect to `y_j`) and returns `true`, if the model provides one
+    /// analytically. The default returns `false` and leaves `jac` untouched; the implicit
+    /// integrator and linearisation then use finite differences. Must not allocate.
+    fn jacobian(&mut self, _time_s: f64, _y: &[f64], _jac: faer::MatMut<'_, f64>) -> bool {
+        false
+    }
 }
 
 /// Outcome of [`OdeSystem::check_state`].
