@@ -11,6 +11,7 @@
 mod output;
 mod plot;
 mod sensitivity;
+mod track;
 mod tyre;
 
 use std::process::ExitCode;
@@ -28,6 +29,8 @@ struct Cli {
 /// The pipelines, one module each.
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Synthesise a four-rail guideway from its irregularity spectra; check it by Welch PSD.
+    Track(track::TrackArgs),
     /// Sobol' global sensitivity analysis: indices, ranking and top-k selection (Fig. 9).
     Sensitivity(sensitivity::SensitivityArgs),
     /// Characteristic curves of a tyre: Fx vs sx, Fy vs slip angle, Fz vs deflection.
@@ -37,6 +40,7 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let res: anyhow::Result<()> = match cli.command {
+        Command::Track(args) => track::run(args),
         Command::Sensitivity(args) => sensitivity::run(args),
         Command::Tyre(args) => tyre::run(args),
     };
