@@ -333,11 +333,13 @@ fn harmonic_profile_matches_target_psd_per_octave() {
 
 #[test]
 fn profile_variance_equals_band_integral() {
-    // Each cosine carries variance G(Ω_k)·w_k, so the profile variance is the midpoint (FFT) or
-    // Monte Carlo (harmonic, jittered) rule for ∫G, plus the finite-record fluctuation of the
-    // few longest waves. For 10 km with λmax = 50 m that fluctuation is ≈ 1/√(2 N_eff) with
-    // N_eff ≈ 400 independent lines → ≈ 3.5 % one σ at worst... so use 40 km (≈ 1.8 %) for
-    // FFT, whose record is nearly a whole period (Parseval), and 20 km for harmonic.
+    // Each cosine carries variance G(Ω_k)·w_k, so the profile variance is the midpoint rule (FFT)
+    // or an unbiased Monte Carlo rule (harmonic, jittered cells) for ∫G, plus the finite-record
+    // cross terms. FFT: 40 km at 0.25 m is 160 000 = 2⁸·5⁴ points, exactly one FFT period, so
+    // by Parseval the sample variance is the bin sum itself; the midpoint error is < 0.1 %.
+    // Harmonic: cross terms between cosines k ≠ l average to ~1/(ΔΩ·L·|k − l|) with
+    // ΔΩ·L = 41 for 3000 cells over 20 km, a relative fluctuation below 1 %. A one- vs
+    // two-sided slip would be off by a factor 2, a cm²/m² slip by 10⁴; 5 % is the bound.
     let band = WavelengthBand::urban_default();
     for (psd, method, length_m) in [
         (german_low_vertical(), SynthesisMethod::InverseFft, 40_000.0),
