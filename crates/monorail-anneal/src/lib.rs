@@ -3,8 +3,105 @@
 //!
 //! This crate is the optimiser of the monorail pipeline (paper Eqs. 51–72), written as a general
 //! bounded minimiser: it knows nothing about vehicles and depends on no other monorail crate.
+//! It does no I/O and never prints; progress reaches the caller through an [`Observer`].
 //!
-//! TODO manual.
+//! # The problem
+//!
+//! A [`Problem`] is a box [`Bounds`] (the paper's b_b, b_s, Eqs. 51–52) and an objective
+//! `evaluate(&[f64]) -> Result<f64, Self::Error>` to minimise. The optimisers hand the problem
+//! one *batch* of points at a time ([`Problem::evaluate_batch`]: one point per chain per trial,
+//! the paper's tensor of n starts); the default batch evaluation runs the points on rayon as
+//! chosen by [`Parallelism`]. Override `evaluate_batch` to dispatch a batch yourself.
+//!
+//! Evaluations may fail. An `Err` (the caller's own error type, passed through unchanged to
+//! [`Observer::on_invalid`]) or a non-finite value makes the point *invalid*: it is counted in
+//! [`EvaluationStats`], reported, never accepted and never the best — the paper's filtering of
+//! diverged simulations. A chain whose start is invalid has EC = +∞ (Eq. 57) and draws fresh
+//! uniform points until one is valid. If nothing valid is ever found the run returns
+//! [`AnnealError::NoValidEvaluation`].
+//!
+//! # The algorithm ([`minimise`])
+//!
+//! 1. **Starts** (Eq. 53): n points B = b_b + (b_s − b_b)∘l, with l uniform ([`StartDesign`]
+//!    also offers a Latin hypercube and a randomly shifted Sobol sequence). EC = EB = ob(B).
+//! 2. **Initial temperature**: fixed ([`InitialTemperature::Fixed`], the paper's 100), or scaled
+//!    to the objective ([`InitialTemperature::FromAcceptance`]): each chain probes a few moves
+//!    and T_i = mean(ΔE⁺)/(−ln χ₀), so that a typical uphill move is first accepted with
+//!    probability χ₀ (Kirkpatrick's rule).
+//! 3. **Levels**: at each temperature T = T_i·C_lᵏ, L_k lockstep trials. A trial perturbs every
+//!    chain's current point, sn = sc + Δx (Eq. 58, [`StepConfig`]): one coordinate (or all)
+//!    moves by σ(T)·width·z, z standard Cauchy (or normal), σ(T) = max(σ_min, σ₀·(T/T_i)^p),
+//!    shrinking with temperature; the trial coordinate is reflected (or clamped) into the box
+//!    ([`Boundary`], replacing the paper's garbled Eqs. 59–60 rule). The n candidates are
+//!    evaluated as one batch (Eq. 61), then each chain applies Metropolis in chain order:
+//!    downhill is accepted (Eqs. 62–63), uphill if R < exp(−(EN − EC)/T) (Eqs. 66–68), else
+//!    sn = sc (Eq. 69); the chain's best follows (Eqs. 64–65).
+//! 4. **Cooling** T ← C_l·T after each level, until the next level would be colder than T_e.
+//! 5. **Selection** (Eqs. 70–72): Ebe = min EB over chains, Sbe its point ([`MssaReport`]).
+//!
+//! A run stops at whichever comes first ([`StopReason`]): final temperature, evaluation budget
+//! (a batch that would exceed it is not started), stagnation of the overall best, a target
+//! value, or an observer's request. One chain (`n_starts = 1`) is plain SA.
+//!
+//! Presets ([`Preset`]): [`MssaConfig::paper`] is the paper's schedule (T_i = 100, T_e = 0.01,
+//! C_l = 0.9, L_k = 100, n = 5: 88 levels); [`MssaConfig::default_preset`] scales T_i to the
+//! objective (χ₀ = 0.8), cools to 10⁻⁶·T_i (132 levels) with L_k = max(100, 20·D) and uses
+//! one-coordinate Cauchy steps from σ₀ = 0.1 of the width, ∝ √(T/T_i). With it, Rastrigin-10D
+//! and Ackley-10D reach f < 10⁻² in 10 of 10 seeds within 132 105 evaluations, and Eq. (50)
+//! comes within 0.01 of its minimum (tests in `tests/it/convergence.rs`). Narrow curved
+//! valleys (Rosenbrock) suit one-coordinate moves poorly; try [`Neighbourhood::AllCoordinates`].
+//!
+//! # Reproducibility, checkpoints, history
+//!
+//! Chain i draws from its own stream: `Xoshiro256PlusPlus::seed_from_u64(seed)` advanced by
+//! (`stream_offset` + i) `jump()`s. Batch results are collected in index order and every
+//! decision is taken sequentially afterwards, so a seed gives bit-identical results for any
+//! thread count and any [`Parallelism`]. With uniform starts and a fixed T_i, chain i of an
+//! n-chain run equals the one-chain run with `stream_offset = i`.
+//!
+//! The whole run state is an [`MssaState`] (serde): configuration, box, RNG streams, points,
+//! counters and history. The observer is offered it after each level and every
+//! `checkpoint_every_batches` batches ([`Observer::on_checkpoint`]); [`resume`] continues it
+//! bit-identically. Serialise with a lossless float format (`serde_json` needs its
+//! `float_roundtrip` feature); non-finite values are written as the strings `"inf"`/`"nan"`.
+//!
+//! The history ([`LevelRecord`], one per level, [`ChainLevelRecord`] per chain) holds each
+//! chain's current and best value, current point, trials, acceptances and invalid trials at the
+//! end of the level: enough for the paper's Fig. 14 against 1/T.
+//!
+//! # The GA baseline ([`minimise_ga`])
+//!
+//! A generational real-coded GA with elitism, tournament selection, bounded SBX crossover and
+//! polynomial mutation ([`GaConfig::standard`]: pymoo's defaults), on the same [`Problem`]
+//! interface, batch per generation, the same invalid-point rules and observer.
+//!
+//! # Test functions
+//!
+//! [`TestFunction`]: the paper's Eq. (50) on [−5, 5]³⁴ (minimum [`EQ50_MINIMUM`] ≈ −849.098),
+//! Rastrigin, Ackley, Rosenbrock and Schwefel on their standard boxes; [`TestProblem`] wraps one
+//! as a [`Problem`].
+//!
+//! # Example
+//!
+//! ```
+//! use monorail_anneal::{Bounds, FnProblem, MssaConfig, NoopObserver, StopReason, minimise};
+//!
+//! // A shifted sphere that "diverges" (fails) for x₀ > 0.9.
+//! let bounds = Bounds::cube(3, -1.0, 1.0)?;
+//! let problem = FnProblem::new(bounds, |x: &[f64]| {
+//!     if x[0] > 0.9 {
+//!         return Err("diverged");
+//!     }
+//!     Ok(x.iter().map(|v| (v - 0.25) * (v - 0.25)).sum::<f64>())
+//! });
+//! let mut config = MssaConfig::default_preset(3, 42);
+//! config.max_evaluations = Some(20_000);
+//! let report = minimise(&problem, &config, &mut NoopObserver)?;
+//! assert!(report.best_value < 1e-4);
+//! assert!(report.best_x.iter().all(|v| (v - 0.25).abs() < 1e-2));
+//! assert_eq!(report.stop_reason, StopReason::EvaluationBudget);
+//! # Ok::<(), monorail_anneal::AnnealError>(())
+//! ```
 
 mod bounds;
 mod config;

@@ -20,7 +20,9 @@ pub enum Parallelism {
     /// pool when the optimiser is called inside `ThreadPool::install`.
     CurrentPool,
     /// In parallel on a private pool of this many threads, built once per run. Only the batch
-    /// evaluation runs there; the observer stays on the calling thread.
+    /// evaluation runs there (the observer stays on the calling thread), so each batch costs a
+    /// hand-off to the pool and back: negligible for a simulation, dominant for an objective of
+    /// nanoseconds — use `Sequential` for those.
     Threads(NonZeroUsize),
 }
 
