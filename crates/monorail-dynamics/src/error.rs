@@ -12,6 +12,85 @@ pub enum DynamicsError {
         /// Index of the first non-finite state entry.
         state_idx: usize,
     },
+
+    // ----- multibody model construction -----
+    /// A body's mass is not positive and finite.
+    #[error("body `{body}`: mass must be positive and finite, got {mass_kg} kg")]
+    NonPositiveMass {
+        /// Body name.
+        body: String,
+        /// The offending mass, kg.
+        mass_kg: f64,
+    },
+    /// A body's inertia tensor is not symmetric positive definite or violates the triangle
+    /// inequality of principal moments.
+    #[error("body `{body}`: inertia tensor is not physical ({reason})")]
+    InvalidInertia {
+        /// Body name.
+        body: String,
+        /// What is wrong: `"not finite"`, `"not symmetric"`, `"not positive definite"` or
+        /// `"violates the triangle inequality"`.
+        reason: &'static str,
+    },
+    /// A parameter that must be finite is NaN or infinite.
+    #[error("`{item}`: field `{field}` must be finite, got {value}")]
+    NonFiniteParameter {
+        /// Name of the body, marker or element.
+        item: String,
+        /// Field name.
+        field: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// A parameter that must be non-negative (stiffness, damping, gap, length) is negative.
+    #[error("`{item}`: field `{field}` must be non-negative, got {value}")]
+    NegativeParameter {
+        /// Name of the element.
+        item: String,
+        /// Field name.
+        field: &'static str,
+        /// The offending value, in the field's SI unit.
+        value: f64,
+    },
+    /// A direction vector has (near) zero length.
+    #[error("`{item}`: field `{field}` must be a non-zero direction")]
+    ZeroDirection {
+        /// Name of the element.
+        item: String,
+        /// Field name.
+        field: &'static str,
+    },
+    /// A piecewise-linear table is malformed.
+    #[error("piecewise-linear table: {reason} (point {point_idx})")]
+    InvalidTable {
+        /// What is wrong: `"fewer than two points"`, `"abscissae not strictly increasing"`,
+        /// `"non-finite value"` or `"lengths differ"`.
+        reason: &'static str,
+        /// Index of the offending point.
+        point_idx: usize,
+    },
+    /// Two bodies, markers or elements share a name.
+    #[error("duplicate name `{name}`")]
+    DuplicateName {
+        /// The repeated name.
+        name: String,
+    },
+    /// An id does not belong to this system.
+    #[error("unknown {kind} id {idx}")]
+    UnknownId {
+        /// `"body"`, `"marker"` or `"element"`.
+        kind: &'static str,
+        /// The offending index.
+        idx: usize,
+    },
+    /// Both markers of a force element sit on the same body, so it can exert no net load.
+    #[error("element `{element}`: both markers are on body `{body}`")]
+    ElementOnOneBody {
+        /// Element name.
+        element: String,
+        /// Body name.
+        body: String,
+    },
     /// A state vector has the wrong length.
     #[error("state vector has length {got}, the system has {expected} states")]
     StateLength {
@@ -19,6 +98,23 @@ pub enum DynamicsError {
         expected: usize,
         /// Given length.
         got: usize,
+    },
+
+    /// Static equilibrium did not converge.
+    #[error("static equilibrium did not converge after {iterations} iterations (residual {merit} times the tolerance)")]
+    EquilibriumNotConverged {
+        /// Newton iterations done.
+        iterations: usize,
+        /// Largest residual over its tolerance at the last iterate.
+        merit: f64,
+    },
+    /// The equilibrium Jacobian is singular: a coordinate has no stiffness.
+    #[error("static equilibrium is undetermined: body `{body}` has no stiffness in `{dof}`")]
+    SingularEquilibrium {
+        /// Body name (or `extra state k`).
+        body: String,
+        /// The coordinate, e.g. `"x"` or `"rz"`.
+        dof: &'static str,
     },
 
     // ----- integration and linearisation -----
