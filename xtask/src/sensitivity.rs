@@ -33,6 +33,9 @@ use crate::{
     plot::BarChart,
 };
 
+#[cfg(test)]
+mod tests;
+
 /// Test function on the command line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub(crate) enum FunctionArg {
