@@ -122,9 +122,9 @@ pub use crate::{
     equilibrium::{EquilibriumConfig, EquilibriumReport},
     error::DynamicsError,
     integrate::{
-        Dopri5, Dopri5Config, IntegrateConfig, IntegrateReport, Integrator, RK4_STABILITY_RADIUS,
-        Rk4, Rk4Config, Sink, Stats, TrBdf2, TrBdf2Config, integrate,
-        oscillator_max_eigenvalue_rad_per_s, rk4_stable_step_s,
+        AnyIntegrator, Dopri5, Dopri5Config, IntegrateConfig, IntegrateReport, Integrator,
+        IntegratorConfig, RK4_STABILITY_RADIUS, Rk4, Rk4Config, Sink, Stats, TrBdf2, TrBdf2Config,
+        integrate, oscillator_max_eigenvalue_rad_per_s, rk4_stable_step_s,
     },
     linearise::{FdJacobian, FdScheme, Mode, ModeKind, jacobian_fd, modes_of},
     minimal::{Dof, MinimalLinearisation},

@@ -8,6 +8,9 @@
 //! | [`Dopri5`] | explicit, adaptive, order 5(4) | accuracy matters more than predictable cost, or the stable step is not known; error control with `rel_tol`/`abs_tol`, FSAL (6 right-hand sides per step), dense output so sampling never shortens steps. Non-stiff problems only: on a stiff set it crawls at the stability limit (use `max_steps`/a wall-clock budget to bound it). |
 //! | [`TrBdf2`] | implicit (L-stable SDIRK), adaptive, order 2(3) | stiff parameter sets: very stiff bushings or tyres next to soft suspension, where an explicit step would have to be orders of magnitude shorter than the motion of interest. Each step solves two nonlinear stage equations by simplified Newton with a finite-difference (or analytic) Jacobian and a faer LU; the Jacobian is reused across steps. Second order only, so for tight tolerances on non-stiff problems [`Dopri5`] is far cheaper. |
 //!
+//! [`AnyIntegrator`], built from an [`IntegratorConfig`], picks one of them at run time (e.g.
+//! from a configuration file) and dispatches with a `match`.
+//!
 //! Why TR-BDF2 rather than HHT-α, generalised-α or BDF2: [`OdeSystem`] is first order, for which
 //! HHT-α and generalised-α (second-order structural forms `M q̈ = F`) would need the mass matrix
 //! and a separate velocity/acceleration split that the interface does not expose. BDF2 is a
@@ -30,6 +33,7 @@
 //! wall-clock budget and step count bound the run. Nothing allocates per step: every work
 //! buffer belongs to the integrator and is sized at construction.
 
+mod any;
 mod dopri5;
 mod rk4;
 mod stability;
@@ -39,6 +43,7 @@ mod trbdf2;
 mod tests;
 
 pub use self::{
+    any::{AnyIntegrator, IntegratorConfig},
     dopri5::{Dopri5, Dopri5Config},
     rk4::{Rk4, Rk4Config},
     stability::{RK4_STABILITY_RADIUS, oscillator_max_eigenvalue_rad_per_s, rk4_stable_step_s},

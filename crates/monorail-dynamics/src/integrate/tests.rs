@@ -8,8 +8,9 @@ use std::{f64::consts::PI, time::Duration};
 use crate::{
     DynamicsError, OdeSystem, StateCheck,
     integrate::{
-        Dopri5, Dopri5Config, IntegrateConfig, Integrator, RK4_STABILITY_RADIUS, Rk4, Rk4Config,
-        TrBdf2, TrBdf2Config, integrate, oscillator_max_eigenvalue_rad_per_s, rk4_stable_step_s,
+        AnyIntegrator, Dopri5, Dopri5Config, IntegrateConfig, Integrator, IntegratorConfig,
+        RK4_STABILITY_RADIUS, Rk4, Rk4Config, TrBdf2, TrBdf2Config, integrate,
+        oscillator_max_eigenvalue_rad_per_s, rk4_stable_step_s,
     },
 };
 
@@ -232,29 +233,27 @@ fn dopri5_global_error_converges_with_order_five() {
 #[test]
 fn trbdf2_global_error_converges_with_order_two() {
     let orders = observed_orders(|h| expsin_error(trbdf2_fixed(1, h)));
-    // The Newton tolerance is relative to the (huge) error tolerance here, so iterate to a
-    // tight Newton tolerance is not guaranteed; the linear-in-y problem converges in one
-    // iteration with the exact FD Jacobian up to O(√ε), far below the O(h²) error.
+    // With the huge error tolerance of `trbdf2_fixed` the Newton tolerance is loose, but the
+    // problem is linear in y, so one Newton iteration with the forward-difference Jacobian
+    // (exact to O(√ε)) solves each stage to ≈ 1e-8 relative, far below the O(h²) error.
+    // Observed order within ±0.2 of 2.
     for p in orders {
         assert!((p - 2.0).abs() < 0.2, "observed orders {orders:?}");
     }
 }
 
 #[test]
-fn dopri5_error_estimate_is_fifth_order_local() {
-    // One step from the exact initial value: the embedded estimate of the 4th-order solution's
-    // local error is O(h⁵), so halving h divides it by ≈ 32 (accept 2^4.6 … 2^5.4).
-    let estimate = |h: f64| {
+fn dopri5_local_error_is_of_order_six() {
+    // One step from the exact value: the propagated fifth-order solution has local error
+    // O(h⁶), so halving h divides it by ≈ 64 (accept 2^5.5 … 2^6.5).
+    let local_error = |h: f64| {
         let mut integ = dopri5_fixed(1, h);
         integ.reset(&mut ExpSin, 0.3, &[0.3_f64.sin().exp()]).expect("reset");
         integ.step(&mut ExpSin, 10.0).expect("step");
-        // |y5 − y4| equals the error estimate; recover it from the dense-output coefficients
-        // is not public, so measure the true local error of the 5th-order solution instead:
-        // O(h⁶) → ratio 64.
         (integ.state()[0] - (0.3 + h).sin().exp()).abs()
     };
-    let ratio = (estimate(0.1) / estimate(0.05)).log2();
-    assert!((ratio - 6.0).abs() < 0.5, "local error order {ratio}");
+    let order = (local_error(0.1) / local_error(0.05)).log2();
+    assert!((order - 6.0).abs() < 0.5, "local error order {order}");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -823,4 +822,29 @@ fn oscillator_eigenvalue_bound_matches_the_characteristic_roots() {
     assert!(oscillator_max_eigenvalue_rad_per_s(1.0, 0.0, 0.0).is_err());
     assert!(rk4_stable_step_s(0.0, 0.5).is_err());
     assert!(rk4_stable_step_s(10.0, 1.5).is_err());
+}
+
+#[test]
+fn any_integrator_reproduces_each_concrete_integrator_bit_for_bit() {
+    let mut sys = VanDerPolFd(VanDerPol { mu: 2.0 });
+    let y0 = [2.0, 0.0];
+    let configs = [
+        IntegratorConfig::Rk4(Rk4Config { step_s: 1e-3 }),
+        IntegratorConfig::Dopri5(Dopri5Config::with_tolerances(1e-7, 1e-9)),
+        IntegratorConfig::TrBdf2(TrBdf2Config::with_tolerances(1e-6, 1e-9)),
+    ];
+    let concrete = [
+        final_state(&mut sys, &mut rk4(2, 1e-3), &y0, 5.0),
+        final_state(&mut sys, &mut dopri5(2, 1e-7, 1e-9), &y0, 5.0),
+        final_state(&mut sys, &mut trbdf2(2, 1e-6, 1e-9), &y0, 5.0),
+    ];
+    for (config, expected) in configs.iter().zip(concrete) {
+        let mut any = AnyIntegrator::new(2, config).expect("valid");
+        let y = final_state(&mut sys, &mut any, &y0, 5.0);
+        assert_eq!(y, expected, "{}", any.name());
+    }
+    assert!(matches!(
+        AnyIntegrator::new(2, &IntegratorConfig::Rk4(Rk4Config { step_s: f64::NAN })),
+        Err(DynamicsError::InvalidSetting { field: "step_s", .. })
+    ));
 }

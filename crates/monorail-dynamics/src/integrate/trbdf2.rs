@@ -87,7 +87,8 @@ const NEWTON_DIVERGENCE_RATE: f64 = 0.99;
 /// via [`OdeSystem::jacobian`] if provided, else forward differences) is kept across steps
 /// and only re-evaluated when Newton converges slowly or fails; `M` is refactorised only when
 /// `h` changes, and `h` is held when the controller would enlarge it by less than 20 %. A Newton
-/// failure first refreshes a stale Jacobian, then quarters the step. The local error estimate
+/// failure first refreshes a stale Jacobian, then quarters the step. The step controller takes
+/// the smaller of the standard and Gustafsson's predictive proposals. The local error estimate
 /// (difference to the embedded third-order solution) is filtered through `M⁻¹` (Shampine's
 /// device for stiff problems) before the weighted RMS norm. Dense output: cubic Hermite
 /// interpolation of `(yₙ, fₙ, yₙ₊₁, fₙ₊₁)`.
@@ -102,6 +103,10 @@ pub struct TrBdf2 {
     h_s: f64,
     h_last_s: f64,
     last_rejected: bool,
+    /// Step and error norm of the previous accepted step (for the predictive controller; 0
+    /// when there is none yet).
+    h_accepted_prev_s: f64,
+    err_accepted_prev: f64,
     eta_old: f64,
     theta_max: f64,
     y: Vec<f64>,
@@ -170,6 +175,8 @@ impl TrBdf2 {
             h_s: 0.0,
             h_last_s: 0.0,
             last_rejected: false,
+            h_accepted_prev_s: 0.0,
+            err_accepted_prev: 0.0,
             eta_old: 1.0,
             theta_max: 0.0,
             y: zeros(),
@@ -395,6 +402,8 @@ impl Integrator for TrBdf2 {
         self.t_prev_s = time_s;
         self.h_last_s = 0.0;
         self.last_rejected = false;
+        self.h_accepted_prev_s = 0.0;
+        self.err_accepted_prev = 0.0;
         self.eta_old = 1.0;
         self.jac_valid = false;
         self.jac_fresh = false;
@@ -464,8 +473,20 @@ impl Integrator for TrBdf2 {
                 }
                 let err = error_norm(&self.fz, &self.y, &self.z, rtol, atol);
                 if err.is_finite() && err <= 1.0 {
-                    let fac = (SAFETY * err.max(1e-10).powf(-1.0 / 3.0)).clamp(FAC_MIN, FAC_MAX);
-                    let mut h_new = h * fac;
+                    // Standard proposal, then Gustafsson's predictive controller (Hairer &
+                    // Wanner, *Solving ODEs II*, Eq. IV.8.21), taking the smaller: it anticipates
+                    // a growing error and so avoids most rejections.
+                    let err_floor = err.max(1e-10);
+                    let mut fac = SAFETY * err_floor.powf(-1.0 / 3.0);
+                    if self.h_accepted_prev_s > 0.0 {
+                        let predictive = fac
+                            * (h / self.h_accepted_prev_s)
+                            * (self.err_accepted_prev / err_floor).powf(1.0 / 3.0);
+                        fac = fac.min(predictive);
+                    }
+                    self.h_accepted_prev_s = h;
+                    self.err_accepted_prev = err.max(1e-2);
+                    let mut h_new = h * fac.clamp(FAC_MIN, FAC_MAX);
                     if self.last_rejected {
                         h_new = h_new.min(h);
                     }
