@@ -33,7 +33,7 @@ fn every_source_file_is_tidy() {
         // Library source: crates/<name>/src/**, except sibling unit-test files.
         let is_library_src = components.first().is_some_and(|c| c == "crates")
             && components.get(2).is_some_and(|c| c == "src")
-            && !rel.file_name().is_some_and(|n| n == "tests.rs")
+            && rel.file_name().is_none_or(|n| n != "tests.rs")
             && !components.iter().any(|c| c == "tests");
         let text = std::fs::read_to_string(path).expect("reading a source file");
         for problem in monorail_tests::tidy_problems(&text, is_library_src) {
