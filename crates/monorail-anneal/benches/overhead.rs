@@ -1,18 +1,101 @@
 //! Optimiser overhead per evaluation: MSSA and the GA on a trivial objective (one load), so the
 //! time measured is the optimiser's own (proposal, reflection, Metropolis, bookkeeping).
+//! Target: ≤ 100 ns per evaluation for sequential MSSA.
 //!
-//! Run: `cargo bench -p monorail-anneal --bench overhead`. Target: ≤ 100 ns per evaluation
-//! for sequential MSSA. Divide the reported time by the element count (criterion prints it as
-//! throughput, elements = evaluations).
+//! Each run is the paper's schedule in 10-D (5 + 88 × 100 × 5 = 44 005 evaluations); criterion
+//! reports it as throughput (elements = evaluations), so 1 / throughput is the time per
+//! evaluation. The sequential benches run twice: with criterion's wall clock (`…/wall`) and with
+//! the calling thread's CPU time from `/proc/thread-self/schedstat` (`…/cpu`, Linux only): on a
+//! shared, overloaded machine the wall clock also counts the time other processes hold the core.
+//! The rayon bench (2-thread local pool) has the wall clock only.
+//!
+//! Run: `cargo bench -p monorail-anneal --bench overhead`.
 
 use std::{convert::Infallible, hint::black_box, time::Duration};
 
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{
+    Criterion, SamplingMode, Throughput, criterion_group, criterion_main,
+    measurement::{Measurement, ValueFormatter},
+};
 use monorail_anneal::{
     Bounds, FnProblem, GaConfig, MssaConfig, NoopObserver, Parallelism, minimise, minimise_ga,
 };
 
 const DIM: usize = 10;
+
+/// The calling thread's time on a CPU, in ns (first field of `/proc/thread-self/schedstat`).
+struct ThreadCpuTime;
+
+fn thread_cpu_ns() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    text.split_whitespace().next()?.parse().ok()
+}
+
+/// Formats nanoseconds like criterion's wall clock.
+struct NanosFormatter;
+
+impl ValueFormatter for NanosFormatter {
+    fn scale_values(&self, typical_value: f64, values: &mut [f64]) -> &'static str {
+        let (factor, unit) = if typical_value < 1e3 {
+            (1.0, "ns")
+        } else if typical_value < 1e6 {
+            (1e-3, "µs")
+        } else if typical_value < 1e9 {
+            (1e-6, "ms")
+        } else {
+            (1e-9, "s")
+        };
+        values.iter_mut().for_each(|v| *v *= factor);
+        unit
+    }
+
+    fn scale_throughputs(
+        &self,
+        _: f64,
+        throughput: &Throughput,
+        values: &mut [f64],
+    ) -> &'static str {
+        let elements = match throughput {
+            Throughput::Elements(n) => *n as f64,
+            _ => 1.0,
+        };
+        values.iter_mut().for_each(|v| *v = elements * 1e9 / *v);
+        "elem/s"
+    }
+
+    fn scale_for_machines(&self, _: &mut [f64]) -> &'static str {
+        "ns"
+    }
+}
+
+impl Measurement for ThreadCpuTime {
+    type Intermediate = u64;
+    type Value = u64;
+
+    fn start(&self) -> u64 {
+        thread_cpu_ns().expect("invariant: checked readable before use")
+    }
+
+    fn end(&self, start: u64) -> u64 {
+        thread_cpu_ns().expect("invariant: checked readable before use").saturating_sub(start)
+    }
+
+    fn add(&self, a: &u64, b: &u64) -> u64 {
+        a + b
+    }
+
+    fn zero(&self) -> u64 {
+        0
+    }
+
+    fn to_f64(&self, value: &u64) -> f64 {
+        *value as f64
+    }
+
+    fn formatter(&self) -> &dyn ValueFormatter {
+        &NanosFormatter
+    }
+}
 
 fn trivial() -> FnProblem<impl Fn(&[f64]) -> Result<f64, Infallible> + Sync> {
     let bounds = Bounds::cube(DIM, -1.0, 1.0).expect("valid box");
@@ -20,16 +103,24 @@ fn trivial() -> FnProblem<impl Fn(&[f64]) -> Result<f64, Infallible> + Sync> {
 }
 
 fn mssa_config(parallelism: Parallelism) -> MssaConfig {
-    // The paper's schedule: 5 + 88 levels × 100 trials × 5 chains = 44 005 evaluations.
     let mut config = MssaConfig::paper(1);
     config.parallelism = parallelism;
     config
 }
 
-fn bench(c: &mut Criterion) {
+fn ga_config() -> GaConfig {
+    // 100 + 448 × 98 = 44 004 evaluations, comparable with the MSSA runs.
+    let mut config = GaConfig::standard(1);
+    config.max_generations = Some(448);
+    config.parallelism = Parallelism::Sequential;
+    config
+}
+
+fn sequential<M: Measurement>(c: &mut Criterion<M>, clock: &str) {
     let problem = trivial();
-    let mut group = c.benchmark_group("overhead_d10");
+    let mut group = c.benchmark_group(format!("overhead_d10/{clock}"));
     group.sample_size(20).measurement_time(Duration::from_secs(4));
+    group.sampling_mode(SamplingMode::Flat);
 
     let config = mssa_config(Parallelism::Sequential);
     let n_evals = minimise(&problem, &config, &mut NoopObserver).expect("run").stats.n_evaluations;
@@ -38,17 +129,7 @@ fn bench(c: &mut Criterion) {
         b.iter(|| minimise(&problem, &config, &mut NoopObserver).expect("run").best_value)
     });
 
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().expect("pool");
-    let config = mssa_config(Parallelism::CurrentPool);
-    group.bench_function("mssa_rayon_2_threads", |b| {
-        b.iter(|| {
-            pool.install(|| minimise(&problem, &config, &mut NoopObserver)).expect("run").best_value
-        })
-    });
-
-    let mut ga = GaConfig::standard(1);
-    ga.max_generations = Some(440);
-    ga.parallelism = Parallelism::Sequential;
+    let ga = ga_config();
     let n_evals = minimise_ga(&problem, &ga, &mut NoopObserver).expect("run").stats.n_evaluations;
     group.throughput(Throughput::Elements(n_evals));
     group.bench_function("ga_sequential", |b| {
@@ -57,5 +138,34 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
-criterion_main!(benches);
+fn wall(c: &mut Criterion) {
+    sequential(c, "wall");
+    let problem = trivial();
+    let mut group = c.benchmark_group("overhead_d10/wall");
+    group.sample_size(20).measurement_time(Duration::from_secs(4));
+    let config = mssa_config(Parallelism::CurrentPool);
+    let n_evals = minimise(&problem, &config, &mut NoopObserver).expect("run").stats.n_evaluations;
+    group.throughput(Throughput::Elements(n_evals));
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().expect("pool");
+    group.bench_function("mssa_rayon_2_threads", |b| {
+        b.iter(|| {
+            pool.install(|| minimise(&problem, &config, &mut NoopObserver)).expect("run").best_value
+        })
+    });
+    group.finish();
+}
+
+fn cpu(c: &mut Criterion<ThreadCpuTime>) {
+    if thread_cpu_ns().is_none() {
+        return; // not Linux: the wall-clock group stands alone
+    }
+    sequential(c, "cpu");
+}
+
+criterion_group!(wall_benches, wall);
+criterion_group! {
+    name = cpu_benches;
+    config = Criterion::default().with_measurement(ThreadCpuTime);
+    targets = cpu
+}
+criterion_main!(wall_benches, cpu_benches);

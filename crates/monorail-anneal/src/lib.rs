@@ -94,12 +94,14 @@
 //!     }
 //!     Ok(x.iter().map(|v| (v - 0.25) * (v - 0.25)).sum::<f64>())
 //! });
-//! let mut config = MssaConfig::default_preset(3, 42);
-//! config.max_evaluations = Some(20_000);
+//! // 5 chains, 132 levels of 100 trials: 66 105 evaluations, evaluated on rayon's pool.
+//! let config = MssaConfig::default_preset(3, 42);
 //! let report = minimise(&problem, &config, &mut NoopObserver)?;
-//! assert!(report.best_value < 1e-4);
-//! assert!(report.best_x.iter().all(|v| (v - 0.25).abs() < 1e-2));
-//! assert_eq!(report.stop_reason, StopReason::EvaluationBudget);
+//! assert_eq!(report.stop_reason, StopReason::FinalTemperature);
+//! assert_eq!(report.stats.n_evaluations, 66_105);
+//! assert!(report.stats.n_failed > 0, "some trials landed in the failing region");
+//! assert!(report.best_value < 1e-6);
+//! assert!(report.best_x.iter().all(|v| (v - 0.25).abs() < 1e-3));
 //! # Ok::<(), monorail_anneal::AnnealError>(())
 //! ```
 

@@ -20,7 +20,7 @@ use crate::{
     observer::{InvalidPoint, NewBest, Observer},
     problem::{Evaluator, Failure, Problem},
     report::{ChainLevelRecord, ChainReport, EvaluationStats, LevelRecord, MssaReport, StopReason},
-    rng::{chain_stream, index, standard_cauchy, standard_normal, uniform01},
+    rng::{chain_streams, index, standard_cauchy, standard_normal, uniform01},
     starts::draw_starts,
 };
 
@@ -86,9 +86,10 @@ impl MssaState {
     pub fn new(bounds: &Bounds, config: &MssaConfig) -> Result<Self, AnnealError> {
         let dim = bounds.dim();
         config.validate(dim)?;
-        let chains = (0..config.n_starts)
-            .map(|chain_idx| ChainState {
-                rng: chain_stream(config.seed, config.stream_offset + chain_idx as u64),
+        let chains = chain_streams(config.seed, config.stream_offset, config.n_starts)
+            .into_iter()
+            .map(|rng| ChainState {
+                rng,
                 current_x: vec![0.0; dim],
                 current_value: f64::INFINITY,
                 best_x: vec![0.0; dim],
@@ -240,6 +241,7 @@ where
         candidates: vec![0.0; n * dim],
         results: (0..n).map(|_| Ok(f64::NAN)).collect(),
         evaluator: Evaluator::new(state.config.parallelism)?,
+        scale_at: (f64::NAN, f64::NAN),
     };
     while !state.is_finished() {
         step(problem, &mut state, &mut work, observer)?;
@@ -252,6 +254,8 @@ struct Work<E> {
     candidates: Vec<f64>,
     results: Vec<Result<f64, E>>,
     evaluator: Evaluator,
+    /// (temperature, σ(temperature)) of the last trial.
+    scale_at: (f64, f64),
 }
 
 /// Advances the state by one batch (or one bookkeeping transition).
@@ -385,7 +389,11 @@ fn anneal_trial<P, O>(
 {
     let t_i = state.initial_temperature.unwrap_or(state.temperature);
     let temperature = state.temperature;
-    let scale = state.config.step.scale(temperature, t_i);
+    // σ(T) is constant within a level: recompute it (a `powf`) only when T changes.
+    if work.scale_at.0.to_bits() != temperature.to_bits() {
+        work.scale_at = (temperature, state.config.step.scale(temperature, t_i));
+    }
+    let scale = work.scale_at.1;
     propose_all(state, &mut work.candidates, scale);
     evaluate(problem, state, work);
     let dim = state.bounds.dim();

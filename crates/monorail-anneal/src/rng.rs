@@ -11,13 +11,32 @@ use rand_xoshiro::{
     rand_core::{Rng, SeedableRng},
 };
 
+/// Below this many jumps, repeated `jump()` (≈ 1 µs each) beats one `jump_ce` (≈ 0.4 ms).
+const JUMP_CE_THRESHOLD: u64 = 256;
+
 /// Chain stream `stream` of `seed`.
 pub(crate) fn chain_stream(seed: u64, stream: u64) -> Xoshiro256PlusPlus {
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
-    if stream > 0 {
+    if stream >= JUMP_CE_THRESHOLD {
         rng.jump_ce(stream, 128);
+    } else {
+        for _ in 0..stream {
+            rng.jump();
+        }
     }
     rng
+}
+
+/// Chain streams `first, first + 1, …` of `seed`, `n` of them (one jump apart).
+pub(crate) fn chain_streams(seed: u64, first: u64, n: usize) -> Vec<Xoshiro256PlusPlus> {
+    let mut rng = chain_stream(seed, first);
+    (0..n)
+        .map(|_| {
+            let current = rng.clone();
+            rng.jump();
+            current
+        })
+        .collect()
 }
 
 /// The design stream of `seed` (disjoint from all chain streams).
@@ -54,8 +73,17 @@ pub(crate) fn standard_normal(rng: &mut Xoshiro256PlusPlus) -> f64 {
     radius * angle.cos()
 }
 
-/// Standard Cauchy (location 0, scale 1) by inversion: tan(π(u − ½)), finite for u ∈ [0, 1).
+/// Standard Cauchy (location 0, scale 1) as the ratio x/y of a point uniform in the unit disc
+/// (its polar angle is uniform, and the cotangent of a uniform angle is standard Cauchy). By
+/// rejection from the square, 4/π ≈ 1.27 tries on average; avoids `tan`, which costs more than
+/// the rest of a trial.
 #[inline]
 pub(crate) fn standard_cauchy(rng: &mut Xoshiro256PlusPlus) -> f64 {
-    (std::f64::consts::PI * (uniform01(rng) - 0.5)).tan()
+    loop {
+        let x = 2.0 * uniform01(rng) - 1.0;
+        let y = 2.0 * uniform01(rng) - 1.0;
+        if x * x + y * y <= 1.0 && y != 0.0 {
+            return x / y;
+        }
+    }
 }

@@ -63,6 +63,15 @@ fn chain_streams_are_jumps_of_the_seed() {
     assert_eq!(chain_stream(42, 1), jumped, "stream 1 is one jump() of the seed");
     jumped.jump();
     assert_eq!(chain_stream(42, 2), jumped, "stream 2 is two jump()s");
+    // Far streams use jump_ce(s, 128) = s jumps; both paths agree at the threshold.
+    let mut walked = Xoshiro256PlusPlus::seed_from_u64(42);
+    for _ in 0..300 {
+        walked.jump();
+    }
+    assert_eq!(chain_stream(42, 300), walked, "jump_ce(300, 128) = 300 jump()s");
+    let streams = crate::rng::chain_streams(42, 299, 3);
+    assert_eq!(streams[1], walked);
+    assert_eq!(streams[0], chain_stream(42, 299));
     assert_eq!(chain_stream(42, 0), Xoshiro256PlusPlus::seed_from_u64(42));
     assert_ne!(chain_stream(42, 0), chain_stream(43, 0));
 }
@@ -83,7 +92,8 @@ fn variates_have_their_textbook_moments() {
     assert!(mean.abs() < 0.011, "normal mean {mean}");
     assert!((var - 1.0).abs() < 0.016, "normal variance {var}");
 
-    // Cauchy: P(|z| < 1) = ½ and P(|z| < tan(0.4π)) = 0.8 exactly; binomial s.e. ≤ 1.1e-3.
+    // Cauchy: P(|z| < 1) = ½ and P(|z| < tan(0.4π)) = 0.8 exactly (CDF ½ + atan(z)/π);
+    // binomial standard errors ≤ 1.1e-3, bounds are 5 of them.
     let (mut inside_1, mut inside_08) = (0usize, 0usize);
     let limit = (0.4 * PI).tan();
     for _ in 0..N {
