@@ -8,6 +8,8 @@
 //! Exit codes: 0 success, 2 bad input (flags, files, parameter names, bounds), 1 any other
 //! failure.
 
+mod anneal;
+mod compare;
 mod output;
 mod plot;
 mod sensitivity;
@@ -29,6 +31,10 @@ struct Cli {
 /// The pipelines, one module each.
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Minimise a test function (Eq. 50, Rastrigin, …) with MSSA, SA or the GA; print JSON.
+    Anneal(anneal::AnnealArgs),
+    /// The paper's SA-versus-GA comparison on Eq. (50): time and evaluations to target.
+    CompareSaGa(compare::CompareArgs),
     /// Synthesise a four-rail guideway from its irregularity spectra; check it by Welch PSD.
     Track(track::TrackArgs),
     /// Sobol' global sensitivity analysis: indices, ranking and top-k selection (Fig. 9).
@@ -40,6 +46,8 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let res: anyhow::Result<()> = match cli.command {
+        Command::Anneal(args) => anneal::run(args),
+        Command::CompareSaGa(args) => compare::run(args),
         Command::Track(args) => track::run(args),
         Command::Sensitivity(args) => sensitivity::run(args),
         Command::Tyre(args) => tyre::run(args),
