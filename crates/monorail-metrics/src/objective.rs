@@ -12,10 +12,26 @@ use crate::{error::MetricsError, report::PerformanceReport};
 /// any real mistake.
 const WEIGHT_SUM_TOLERANCE: f64 = 1e-9;
 
-/// The weighted objective: weights (w₁ Sperling, w₂ wear, w₃ noise, w₄ stress), validated.
+/// The weighted objective: weights (w₁ Sperling, w₂ wear, w₃ noise, w₄ stress), validated at
+/// construction (and when deserialised).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(try_from = "ObjectiveFields")]
 pub struct Objective {
     weights: [f64; 4],
+}
+
+/// The unvalidated fields of [`Objective`], for deserialisation.
+#[derive(serde::Deserialize)]
+struct ObjectiveFields {
+    weights: [f64; 4],
+}
+
+impl TryFrom<ObjectiveFields> for Objective {
+    type Error = MetricsError;
+
+    fn try_from(fields: ObjectiveFields) -> Result<Self, MetricsError> {
+        Self::new(fields.weights)
+    }
 }
 
 /// The objective of one run against its baseline.

@@ -25,10 +25,26 @@ pub enum StaticForce {
     Given([f64; 3]),
 }
 
-/// Cross-section area of one elastic component. Validated at construction.
+/// Cross-section area of one elastic component. Validated at construction (and when
+/// deserialised).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(try_from = "ComponentParamsFields")]
 pub struct ComponentParams {
     cross_section_area_m2: f64,
+}
+
+/// The unvalidated fields of [`ComponentParams`], for deserialisation.
+#[derive(serde::Deserialize)]
+struct ComponentParamsFields {
+    cross_section_area_m2: f64,
+}
+
+impl TryFrom<ComponentParamsFields> for ComponentParams {
+    type Error = MetricsError;
+
+    fn try_from(fields: ComponentParamsFields) -> Result<Self, MetricsError> {
+        Self::new(fields.cross_section_area_m2)
+    }
 }
 
 impl ComponentParams {

@@ -38,12 +38,30 @@ use crate::{
 /// Reference sound pressure p_ref of Eq. (32), Pa.
 pub const REFERENCE_SOUND_PRESSURE_PA: f64 = 2.0e-5;
 
-/// Geometry and trapped air of one tyre, for wear and noise. Validated at construction.
+/// Geometry and trapped air of one tyre, for wear and noise. Validated at construction (and
+/// when deserialised).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(try_from = "TyreMetricParamsFields")]
 pub struct TyreMetricParams {
     radius_m: f64,
     width_m: f64,
     trapped_air_volume_m3: f64,
+}
+
+/// The unvalidated fields of [`TyreMetricParams`], for deserialisation.
+#[derive(serde::Deserialize)]
+struct TyreMetricParamsFields {
+    radius_m: f64,
+    width_m: f64,
+    trapped_air_volume_m3: f64,
+}
+
+impl TryFrom<TyreMetricParamsFields> for TyreMetricParams {
+    type Error = MetricsError;
+
+    fn try_from(fields: TyreMetricParamsFields) -> Result<Self, MetricsError> {
+        Self::new(fields.radius_m, fields.width_m, fields.trapped_air_volume_m3)
+    }
 }
 
 impl TyreMetricParams {
@@ -77,11 +95,28 @@ impl TyreMetricParams {
     }
 }
 
-/// The air of Eqs. (28)–(31): ambient pressure p₀ and heat-capacity ratio α. Validated.
+/// The air of Eqs. (28)–(31): ambient pressure p₀ and heat-capacity ratio α. Validated at
+/// construction (and when deserialised).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(try_from = "AirParamsFields")]
 pub struct AirParams {
     ambient_pressure_pa: f64,
     heat_capacity_ratio: f64,
+}
+
+/// The unvalidated fields of [`AirParams`], for deserialisation.
+#[derive(serde::Deserialize)]
+struct AirParamsFields {
+    ambient_pressure_pa: f64,
+    heat_capacity_ratio: f64,
+}
+
+impl TryFrom<AirParamsFields> for AirParams {
+    type Error = MetricsError;
+
+    fn try_from(fields: AirParamsFields) -> Result<Self, MetricsError> {
+        Self::new(fields.ambient_pressure_pa, fields.heat_capacity_ratio)
+    }
 }
 
 impl AirParams {

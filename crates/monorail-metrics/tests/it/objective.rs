@@ -118,3 +118,12 @@ fn mismatched_or_degenerate_baselines_are_errors() {
         Err(MetricsError::DegenerateBaseline { metric: "stress", value: 0.0 })
     );
 }
+
+#[test]
+fn deserialised_weights_are_validated() {
+    let good: Objective = serde_json::from_str(r#"{"weights":[0.4,0.2,0.2,0.2]}"#).expect("valid");
+    assert_eq!(good.weights(), [0.4, 0.2, 0.2, 0.2]);
+    let bad = serde_json::from_str::<Objective>(r#"{"weights":[0.5,0.5,0.5,-0.5]}"#);
+    let message = bad.expect_err("negative weight").to_string();
+    assert!(message.contains("objective weight 3 must be finite and non-negative"), "{message}");
+}

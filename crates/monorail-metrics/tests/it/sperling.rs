@@ -348,4 +348,5 @@ fn errors_are_send_and_sync() {
     fn assert_send_sync<T: Send + Sync>() {}
     assert_send_sync::<MetricsError>();
     assert_send_sync::<ComfortAnalyser>();
+    assert_send_sync::<monorail_metrics::MetricsWorkspace>();
 }

@@ -195,3 +195,21 @@ fn air_from_sound_speed_follows_eq_30() {
     assert_eq!(AirParams::standard().heat_capacity_ratio(), 1.402);
     assert!(AirParams::new(-1.0, 1.4).is_err());
 }
+
+#[test]
+fn deserialised_params_are_validated() {
+    let params: TyreMetricParams =
+        serde_json::from_str(r#"{"radius_m":0.43,"width_m":0.25,"trapped_air_volume_m3":0.05}"#)
+            .expect("valid");
+    assert_eq!(params, TyreMetricParams::new(R, H, V0).expect("valid"));
+    let bad = serde_json::from_str::<TyreMetricParams>(
+        r#"{"radius_m":0.43,"width_m":0.0,"trapped_air_volume_m3":0.05}"#,
+    );
+    assert!(bad.expect_err("zero width").to_string().contains("`width_m` must be positive"));
+    assert!(
+        serde_json::from_str::<AirParams>(
+            r#"{"ambient_pressure_pa":-1.0,"heat_capacity_ratio":1.4}"#
+        )
+        .is_err()
+    );
+}
