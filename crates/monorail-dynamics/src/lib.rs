@@ -33,6 +33,19 @@
 //!   [`BodyState`]), and the extra states follow at [`MultibodySystem::extra_state_offset`].
 //!   [`MultibodySystem`] implements [`OdeSystem`], whose `rhs` allocates nothing, and
 //!   [`OdeSystem::check_state`], which applies the [`DivergenceLimits`].
+//! - **Analyses** work in minimal coordinates: 6 pose coordinates per body (a rotation vector
+//!   in body axes replaces the quaternion), 6 velocities, then the extra states ([`Dof`],
+//!   [`MinimalLinearisation`]). [`MultibodySystem::static_equilibrium`] runs Newton on the
+//!   accelerations with a faer LU ([`EquilibriumConfig`]; an undetermined coordinate is named,
+//!   and can be held with `fixed_dofs`). [`MultibodySystem::modal_analysis`] reports each mode's
+//!   natural frequency, damping ratio and dominant body coordinate ([`ModalReport`]).
+//!   [`MultibodySystem::explicit_step_bound`] estimates the fastest eigenvalue from the element
+//!   stiffnesses; pass it to [`rk4_stable_step_s`] to get the RK4 step.
+//!
+//! A typical run builds the system, settles it with `static_equilibrium`, calls
+//! `set_reference_state` with the equilibrium and sets the divergence limits, then integrates
+//! with [`integrate`]. A system without user elements is a `SystemBuilder<NoUserElement>`
+//! (write `let mut builder: SystemBuilder = SystemBuilder::new();`).
 //!
 //! # Example: a wheel on the ground with a spin state (a custom element)
 //! ```

@@ -925,11 +925,18 @@ impl<U: UserElement> OdeSystem for MultibodySystem<U> {
                 }
             }
             if limits.max_rotation_rad.is_finite() {
-                let q = UnitQuaternion::new_normalize(Quaternion::new(b[3], b[4], b[5], b[6]));
-                let q_ref = UnitQuaternion::new_normalize(Quaternion::new(r[3], r[4], r[5], r[6]));
-                let value = q_ref.angle_to(&q);
-                if let Some(c) = exceeded("body rotation", value, limits.max_rotation_rad) {
-                    return c;
+                // Rotation angle φ of q_ref⁻¹q: cos(φ/2) = |q_ref·q| / (|q_ref||q|). Compare the
+                // cosines (no acos on the hot path) and compute the angle only when exceeded.
+                let dot = r[3] * b[3] + r[4] * b[4] + r[5] * b[5] + r[6] * b[6];
+                let norms = (r[3] * r[3] + r[4] * r[4] + r[5] * r[5] + r[6] * r[6]).sqrt()
+                    * (b[3] * b[3] + b[4] * b[4] + b[5] * b[5] + b[6] * b[6]).sqrt();
+                let cos_half = (dot.abs() / norms).min(1.0);
+                let limit = limits.max_rotation_rad;
+                if cos_half.is_nan()
+                    || (limit < std::f64::consts::PI && cos_half < (0.5 * limit).cos())
+                {
+                    let value = 2.0 * cos_half.acos();
+                    return StateCheck::Diverged { quantity: "body rotation", value, limit };
                 }
             }
         }
