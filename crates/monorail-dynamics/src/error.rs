@@ -101,7 +101,9 @@ pub enum DynamicsError {
     },
 
     /// Static equilibrium did not converge.
-    #[error("static equilibrium did not converge after {iterations} iterations (residual {merit} times the tolerance)")]
+    #[error(
+        "static equilibrium did not converge after {iterations} iterations (residual {merit} times the tolerance)"
+    )]
     EquilibriumNotConverged {
         /// Newton iterations done.
         iterations: usize,
