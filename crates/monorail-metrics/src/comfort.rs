@@ -4,6 +4,7 @@
 use crate::{
     error::{MetricsError, RecordId},
     iso2631::IsoWeighting,
+    lanes,
     record::{AccelerationRecord, check_sample_rate, locate_non_finite},
     report::SensorPointReport,
     spectrum::{SpectralEngine, trend},
@@ -165,7 +166,7 @@ impl ComfortAnalyser {
             IsoWeighting::Wk => &tables.wk,
             IsoWeighting::Wd => &tables.wd,
         };
-        let mean_square: f64 = table.iter().zip(&self.power_a).map(|(t, p)| t * p).sum();
+        let mean_square = lanes::dot(table, &self.power_a);
         let rms = mean_square.sqrt() * record.unit.in_m_per_s2();
         if !rms.is_finite() {
             return Err(non_finite_error(&[(samples, rid)]));
@@ -219,8 +220,8 @@ impl ComfortAnalyser {
         }
         self.engine.transform_pair(n, &mut self.power_a, &mut self.power_b);
         let tables = self.iso_tables.as_ref().expect("invariant: prepared");
-        let lat_ms: f64 = tables.wd.iter().zip(&self.power_a).map(|(t, p)| t * p).sum();
-        let vert_ms: f64 = tables.wk.iter().zip(&self.power_b).map(|(t, p)| t * p).sum();
+        let lat_ms = lanes::dot(&tables.wd, &self.power_a);
+        let vert_ms = lanes::dot(&tables.wk, &self.power_b);
         out.lateral_iso2631_wd_rms_m_per_s2 = lat_ms.sqrt();
         out.vertical_iso2631_wk_rms_m_per_s2 = vert_ms.sqrt();
 
@@ -376,20 +377,23 @@ impl ComfortAnalyser {
         let centre = 0.5 * (n as f64 - 1.0);
         let window = &tables.window;
         let buffer = self.engine.input(n);
+        // Iterators instead of indices: no bounds checks, so the loops vectorise.
         match second {
             Some(second) => {
-                for j in 0..n {
+                let inputs = first.iter().zip(second).zip(window);
+                for (j, (z, ((&a, &b), &w))) in buffer.iter_mut().zip(inputs).enumerate() {
                     let t = j as f64 - centre;
-                    let a = first[j] - offset_a - slope_a * t;
-                    let b = second[j] - offset_b - slope_b * t;
-                    buffer[j] = rustfft::num_complex::Complex::new(window[j] * a, window[j] * b);
+                    let a = a - offset_a - slope_a * t;
+                    let b = b - offset_b - slope_b * t;
+                    *z = rustfft::num_complex::Complex::new(w * a, w * b);
                 }
             }
             None => {
-                for j in 0..n {
+                for (j, (z, (&a, &w))) in
+                    buffer.iter_mut().zip(first.iter().zip(window)).enumerate()
+                {
                     let t = j as f64 - centre;
-                    let a = first[j] - offset_a - slope_a * t;
-                    buffer[j] = rustfft::num_complex::Complex::new(window[j] * a, 0.0);
+                    *z = rustfft::num_complex::Complex::new(w * (a - offset_a - slope_a * t), 0.0);
                 }
             }
         }

@@ -135,6 +135,7 @@
 mod comfort;
 mod error;
 mod iso2631;
+mod lanes;
 mod noise;
 mod objective;
 mod record;

@@ -21,6 +21,8 @@
 //! or a V₀ barely above the largest ΔV, puts a singularity next to the interval), every sample
 //! is evaluated exactly.
 
+use crate::lanes::{LANES, total};
+
 /// Pressure model of one tyre: geometry, trapped volume and α.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct PressureModel {
@@ -43,7 +45,6 @@ pub(crate) struct FitScratch {
     basis: [Vec<f64>; 3],
 }
 
-const LANES: usize = 8;
 const FIT_DEGREES: [usize; 4] = [8, 16, 32, 64];
 /// Accepted interpolation error, relative to the range of q on the interval (module doc).
 const FIT_TOLERANCE: f64 = 1e-10;
@@ -237,8 +238,7 @@ fn std_by_horner(poly: &[f64], samples: &[f64], lo: f64, hi: f64) -> f64 {
     // Values are taken relative to p₀ (a constant shift leaves the deviation unchanged).
     let mut sum = [0.0; LANES];
     let mut sum_sq = [0.0; LANES];
-    let chunks = samples.chunks_exact(LANES);
-    let remainder = chunks.remainder();
+    let (chunks, remainder) = samples.as_chunks::<LANES>();
     for chunk in chunks {
         let mut t = [0.0; LANES];
         for l in 0..LANES {
@@ -256,14 +256,14 @@ fn std_by_horner(poly: &[f64], samples: &[f64], lo: f64, hi: f64) -> f64 {
             sum_sq[l] += e * e;
         }
     }
-    let mut total = sum.iter().sum::<f64>();
-    let mut total_sq = sum_sq.iter().sum::<f64>();
+    let mut sum_all = total(&sum);
+    let mut sum_sq_all = total(&sum_sq);
     for &a in remainder {
         let e = horner_tail(poly, (a * scale - shift).clamp(-1.0, 1.0));
-        total += e;
-        total_sq += e * e;
+        sum_all += e;
+        sum_sq_all += e * e;
     }
-    population_std(total, total_sq, samples.len())
+    population_std(sum_all, sum_sq_all, samples.len())
 }
 
 /// Σ_{k≥1} c_k T_k(t) by Clenshaw's recurrence (the value minus c₀).
@@ -283,8 +283,7 @@ fn std_by_clenshaw(coeffs: &[f64], samples: &[f64], lo: f64, hi: f64) -> f64 {
     let shift = (hi + lo) / (hi - lo);
     let mut sum = [0.0; LANES];
     let mut sum_sq = [0.0; LANES];
-    let chunks = samples.chunks_exact(LANES);
-    let remainder = chunks.remainder();
+    let (chunks, remainder) = samples.as_chunks::<LANES>();
     for chunk in chunks {
         let mut t = [0.0; LANES];
         for l in 0..LANES {
@@ -305,14 +304,14 @@ fn std_by_clenshaw(coeffs: &[f64], samples: &[f64], lo: f64, hi: f64) -> f64 {
             sum_sq[l] += e * e;
         }
     }
-    let mut total = sum.iter().sum::<f64>();
-    let mut total_sq = sum_sq.iter().sum::<f64>();
+    let mut sum_all = total(&sum);
+    let mut sum_sq_all = total(&sum_sq);
     for &a in remainder {
         let e = clenshaw_tail(coeffs, (a * scale - shift).clamp(-1.0, 1.0));
-        total += e;
-        total_sq += e * e;
+        sum_all += e;
+        sum_sq_all += e * e;
     }
-    population_std(total, total_sq, samples.len())
+    population_std(sum_all, sum_sq_all, samples.len())
 }
 
 /// √(Σd²/n − (Σd/n)²) from shifted sums, clamped at 0 against rounding.

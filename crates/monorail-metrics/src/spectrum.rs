@@ -66,11 +66,14 @@ impl SpectralEngine {
         power_a[0] = z0.re * z0.re;
         power_b[0] = z0.im * z0.im;
         let n_half = n / 2;
-        for k in 1..=n_half {
-            let zk = buffer[k];
-            let zc = buffer[n - k].conj();
-            power_a[k] = 0.25 * (zk + zc).norm_sqr();
-            power_b[k] = 0.25 * (zk - zc).norm_sqr();
+        // Iterators instead of indices: no bounds checks, so the loop vectorises.
+        let forward = buffer[1..=n_half].iter();
+        let mirrored = buffer[n - n_half..].iter().rev();
+        let outputs = power_a[1..=n_half].iter_mut().zip(power_b[1..=n_half].iter_mut());
+        for ((zk, zm), (pa, pb)) in forward.zip(mirrored).zip(outputs) {
+            let zc = zm.conj();
+            *pa = 0.25 * (zk + zc).norm_sqr();
+            *pb = 0.25 * (zk - zc).norm_sqr();
         }
     }
 }
@@ -84,13 +87,23 @@ pub(crate) fn trend(samples: &[f64], linear: bool) -> (f64, f64) {
         return (0.0, 0.0);
     }
     let n_f = n as f64;
-    let mean = samples.iter().sum::<f64>() / n_f;
+    let mean = crate::lanes::sum(samples) / n_f;
     if !linear || n < 2 {
         return (mean, 0.0);
     }
     let centre = 0.5 * (n_f - 1.0);
-    let mut cross = 0.0;
-    for (j, &x) in samples.iter().enumerate() {
+    let lanes = crate::lanes::LANES;
+    let mut acc = [0.0; crate::lanes::LANES];
+    let chunks = samples.chunks_exact(lanes);
+    let tail_start = n - chunks.remainder().len();
+    for (chunk_idx, chunk) in chunks.enumerate() {
+        for l in 0..lanes {
+            let j = (chunk_idx * lanes + l) as f64;
+            acc[l] += (j - centre) * (chunk[l] - mean);
+        }
+    }
+    let mut cross = crate::lanes::total(&acc);
+    for (j, &x) in samples.iter().enumerate().skip(tail_start) {
         cross += (j as f64 - centre) * (x - mean);
     }
     // Σ (j − centre)² over j = 0 … n−1 = n(n² − 1)/12.

@@ -10,6 +10,7 @@
 
 use crate::{
     error::{MetricsError, RecordId},
+    lanes::{self, LANES},
     record::{check_positive, locate_non_finite},
 };
 
@@ -130,14 +131,26 @@ pub(crate) fn component_stress(
     );
     let n_f = n as f64;
     let [sx, sy, sz] = match record.static_force {
-        StaticForce::Mean => {
-            [x.iter().sum::<f64>() / n_f, y.iter().sum::<f64>() / n_f, z.iter().sum::<f64>() / n_f]
-        }
+        StaticForce::Mean => [lanes::sum(x) / n_f, lanes::sum(y) / n_f, lanes::sum(z) / n_f],
         StaticForce::Given(force) => force,
     };
-    let mut sum_sq = 0.0;
-    let mut max_sq = 0.0_f64;
-    for i in 0..n {
+    // Eight lanes (crate::lanes) over fixed-size chunks; NaN is caught through the sum below.
+    let mut sum_lanes = [0.0; LANES];
+    let mut max_lanes = [0.0; LANES];
+    let (x_chunks, _) = x.as_chunks::<LANES>();
+    let (y_chunks, _) = y.as_chunks::<LANES>();
+    let (z_chunks, _) = z.as_chunks::<LANES>();
+    for ((cx, cy), cz) in x_chunks.iter().zip(y_chunks).zip(z_chunks) {
+        for l in 0..LANES {
+            let (dx, dy, dz) = (cx[l] - sx, cy[l] - sy, cz[l] - sz);
+            let r2 = dx * dx + dy * dy + dz * dz;
+            sum_lanes[l] += r2;
+            max_lanes[l] = if r2 > max_lanes[l] { r2 } else { max_lanes[l] };
+        }
+    }
+    let mut sum_sq = lanes::total(&sum_lanes);
+    let mut max_sq = max_lanes.iter().copied().fold(0.0_f64, f64::max);
+    for i in n - n % LANES..n {
         let (dx, dy, dz) = (x[i] - sx, y[i] - sy, z[i] - sz);
         let r2 = dx * dx + dy * dy + dz * dz;
         sum_sq += r2;

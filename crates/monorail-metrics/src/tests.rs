@@ -159,3 +159,22 @@ fn swept_volume_from_deflection_equals_the_half_chord_form() {
         );
     }
 }
+
+#[test]
+fn branch_free_wear_kernel_is_bit_identical_to_the_tyre_crate() {
+    // The hot loop inlines Eqs. (25)–(26) without branches (tyres.rs); it must give exactly
+    // monorail_tyre's values, in and out of contact and beyond δ = R.
+    let (radius, width) = (0.43, 0.25);
+    let deflections = [-0.1, -1e-12, -0.0, 0.0, 1e-300, 1e-9, 0.004, 0.02, 0.2, 0.43, 0.5, 3.0];
+    let loads = [(1500.0, 0.013, -700.0, 0.002), (-1e4, -0.5, 3e3, 0.3), (0.0, 0.0, 0.0, 0.0)];
+    for delta in deflections {
+        for (fx, sx, fy, sy) in loads {
+            let area = monorail_tyre::contact_patch_area(radius, width, delta);
+            let wear = monorail_tyre::wear_power_per_area(fx, sx, fy, sy, area);
+            let (kernel_wear, kernel_area) =
+                crate::tyres::wear_sample(radius, width, delta, fx, sx, fy, sy);
+            assert_eq!(kernel_area.to_bits(), area.to_bits(), "area at δ = {delta}");
+            assert_eq!(kernel_wear.to_bits(), wear.to_bits(), "wear at δ = {delta}");
+        }
+    }
+}

@@ -31,6 +31,7 @@
 
 use crate::{
     error::{MetricsError, RecordId},
+    lanes::{self, LANES},
     noise::{FitScratch, PressureModel},
     record::{check_positive, locate_non_finite},
 };
@@ -217,6 +218,30 @@ pub fn swept_volume(radius_m: f64, width_m: f64, deflection_m: f64) -> f64 {
     0.5 * width_m * radius_m * radius_m * x_minus_sin(2.0 * theta)
 }
 
+/// Eqs. (25)–(26) at one sample: (wear power per area (|F_x s_x| + |F_y s_y|)/A_t in N/m², or
+/// 0 out of contact; contact area A_t in m²).
+///
+/// Bit-identical to [`monorail_tyre::wear_power_per_area`] of
+/// [`monorail_tyre::contact_patch_area`] for every deflection (tested), but written without
+/// their branches: the branches keep the compiler from vectorising the per-sample loop, which
+/// then runs twice as slow.
+#[inline(always)]
+pub(crate) fn wear_sample(
+    radius_m: f64,
+    width_m: f64,
+    deflection_m: f64,
+    fx_n: f64,
+    sx: f64,
+    fy_n: f64,
+    sy: f64,
+) -> (f64, f64) {
+    // δ ≤ 0 (or NaN) → 0: out of contact; δ ≥ R → R, as contact_patch_length.
+    let d = deflection_m.max(0.0).min(radius_m);
+    let area = width_m * (2.0 * (d * (2.0 * radius_m - d)).max(0.0).sqrt());
+    let power = ((fx_n * sx).abs() + (fy_n * sy).abs()) / area;
+    (if area > 0.0 { power } else { 0.0 }, area)
+}
+
 /// Reusable per-tyre buffers: the half-chords of one record and the noise fit.
 #[derive(Debug, Default)]
 pub(crate) struct TyreScratch {
@@ -260,25 +285,50 @@ pub(crate) fn tyre_metrics(
     let half_chords = &mut scratch.half_chords_m;
     half_chords.clear();
     half_chords.resize(n, 0.0);
-    // One pass: wear (Eq. 25) and the half-chord a = A_t/(2H) that the noise model needs.
-    // The deflection sum only detects a NaN/inf deflection (contact_patch_area maps NaN to 0).
+    // One pass: wear (Eq. 25) and the half-chord a = A_t/(2H) that the noise model needs, in
+    // eight lanes (crate::lanes) over fixed-size chunks so that it vectorises. The deflection
+    // sum only detects a NaN/inf deflection (Eq. 26 maps NaN to "out of contact").
     let inv_two_width = 0.5 / width;
-    let mut wear_sum = 0.0;
-    let mut deflection_sum = 0.0;
-    let (mut a_min, mut a_max) = (f64::INFINITY, 0.0_f64);
-    for i in 0..n {
-        let delta = record.radial_deflection_m[i];
-        deflection_sum += delta;
-        let area = monorail_tyre::contact_patch_area(radius, width, delta);
-        wear_sum += monorail_tyre::wear_power_per_area(
-            record.fx_n[i],
-            record.sx[i],
-            record.fy_n[i],
-            record.sy[i],
-            area,
-        );
+    let (delta, fx, fy, sx, sy) =
+        (record.radial_deflection_m, record.fx_n, record.fy_n, record.sx, record.sy);
+    let mut wear_lanes = [0.0; LANES];
+    let mut deflection_lanes = [0.0; LANES];
+    let mut min_lanes = [f64::INFINITY; LANES];
+    let mut max_lanes = [0.0; LANES];
+    let (delta_chunks, _) = delta.as_chunks::<LANES>();
+    let (fx_chunks, _) = fx.as_chunks::<LANES>();
+    let (fy_chunks, _) = fy.as_chunks::<LANES>();
+    let (sx_chunks, _) = sx.as_chunks::<LANES>();
+    let (sy_chunks, _) = sy.as_chunks::<LANES>();
+    let (chord_chunks, _) = half_chords.as_chunks_mut::<LANES>();
+    let chunks = delta_chunks
+        .iter()
+        .zip(fx_chunks)
+        .zip(fy_chunks)
+        .zip(sx_chunks)
+        .zip(sy_chunks)
+        .zip(chord_chunks.iter_mut());
+    for (((((d, fx), fy), sx), sy), chords) in chunks {
+        for l in 0..LANES {
+            let (wear, area) = wear_sample(radius, width, d[l], fx[l], sx[l], fy[l], sy[l]);
+            let a = area * inv_two_width;
+            chords[l] = a;
+            wear_lanes[l] += wear;
+            deflection_lanes[l] += d[l];
+            min_lanes[l] = if a < min_lanes[l] { a } else { min_lanes[l] };
+            max_lanes[l] = if a > max_lanes[l] { a } else { max_lanes[l] };
+        }
+    }
+    let mut wear_sum = lanes::total(&wear_lanes);
+    let mut deflection_sum = lanes::total(&deflection_lanes);
+    let mut a_min = min_lanes.iter().copied().fold(f64::INFINITY, f64::min);
+    let mut a_max = max_lanes.iter().copied().fold(0.0_f64, f64::max);
+    for i in n - n % LANES..n {
+        let (wear, area) = wear_sample(radius, width, delta[i], fx[i], sx[i], fy[i], sy[i]);
         let a = area * inv_two_width;
         half_chords[i] = a;
+        wear_sum += wear;
+        deflection_sum += delta[i];
         a_min = a_min.min(a);
         a_max = a_max.max(a);
     }
