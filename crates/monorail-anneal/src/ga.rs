@@ -172,6 +172,8 @@ where
     let n_pop = config.population_size;
     let n_offspring = n_pop - config.n_elite;
     let p_mutation = config.mutation_probability.unwrap_or(1.0 / dim as f64);
+    let crossover_exponent = Exponent::new(config.crossover_eta + 1.0);
+    let mutation_exponent = Exponent::new(config.mutation_eta + 1.0);
     let mut rng = design_stream(config.seed);
     let mut run = GaRun {
         stats: EvaluationStats::default(),
@@ -248,19 +250,19 @@ where
                 c1.copy_from_slice(parent1);
                 c2.copy_from_slice(parent2);
                 if uniform01(&mut rng) < config.crossover_probability {
-                    sbx(&bounds, config.crossover_eta, c1, c2, &mut rng);
+                    sbx(&bounds, crossover_exponent, c1, c2, &mut rng);
                 }
-                mutate(&bounds, config.mutation_eta, p_mutation, c1, &mut rng);
-                mutate(&bounds, config.mutation_eta, p_mutation, c2, &mut rng);
+                mutate(&bounds, mutation_exponent, p_mutation, c1, &mut rng);
+                mutate(&bounds, mutation_exponent, p_mutation, c2, &mut rng);
                 child_idx += 2;
             } else {
                 // Odd offspring count: the last pair yields its first child only.
                 let c1 = &mut tail[..dim];
                 c1.copy_from_slice(parent1);
                 if uniform01(&mut rng) < config.crossover_probability {
-                    sbx_first_only(&bounds, config.crossover_eta, c1, parent2, &mut rng);
+                    sbx_first_only(&bounds, crossover_exponent, c1, parent2, &mut rng);
                 }
-                mutate(&bounds, config.mutation_eta, p_mutation, c1, &mut rng);
+                mutate(&bounds, mutation_exponent, p_mutation, c1, &mut rng);
                 child_idx += 1;
             }
         }
@@ -390,33 +392,59 @@ fn tournament(values: &[f64], size: usize, rng: &mut Xoshiro256PlusPlus) -> usiz
 }
 
 /// The SBX spread factor βq for one child, bounded form (Deb's NSGA-II code).
-fn sbx_beta_q(beta: f64, eta: f64, u: f64) -> f64 {
-    let alpha = 2.0 - beta.powf(-(eta + 1.0));
-    if u <= 1.0 / alpha {
-        (u * alpha).powf(1.0 / (eta + 1.0))
-    } else {
-        (1.0 / (2.0 - u * alpha)).powf(1.0 / (eta + 1.0))
+fn sbx_beta_q(beta: f64, eta_plus_1: Exponent, u: f64) -> f64 {
+    let alpha = 2.0 - 1.0 / eta_plus_1.pow(beta);
+    let root = 1.0 / eta_plus_1.value;
+    if u <= 1.0 / alpha { (u * alpha).powf(root) } else { (1.0 / (2.0 - u * alpha)).powf(root) }
+}
+
+/// An exponent η + 1 with a fast path: `powi` when it is a small integer (η = 15, 20, …),
+/// which halves the cost of SBX and mutation, dominated by `powf`.
+#[derive(Debug, Clone, Copy)]
+struct Exponent {
+    value: f64,
+    integer: Option<i32>,
+}
+
+impl Exponent {
+    fn new(value: f64) -> Self {
+        let integer = (value.fract() == 0.0 && value.abs() <= 64.0).then_some(value as i32);
+        Self { value, integer }
+    }
+
+    #[inline]
+    fn pow(self, x: f64) -> f64 {
+        match self.integer {
+            Some(n) => x.powi(n),
+            None => x.powf(self.value),
+        }
     }
 }
 
 /// One gene of bounded SBX: the two children of parents `a ≠ b` in [lo, hi], smaller first.
-fn sbx_gene(lo: f64, hi: f64, eta: f64, a: f64, b: f64, u: f64) -> (f64, f64) {
+fn sbx_gene(lo: f64, hi: f64, eta_plus_1: Exponent, a: f64, b: f64, u: f64) -> (f64, f64) {
     let (y1, y2) = if a < b { (a, b) } else { (b, a) };
     let beta_lo = 1.0 + 2.0 * (y1 - lo) / (y2 - y1);
-    let child_lo = 0.5 * ((y1 + y2) - sbx_beta_q(beta_lo, eta, u) * (y2 - y1));
+    let child_lo = 0.5 * ((y1 + y2) - sbx_beta_q(beta_lo, eta_plus_1, u) * (y2 - y1));
     let beta_hi = 1.0 + 2.0 * (hi - y2) / (y2 - y1);
-    let child_hi = 0.5 * ((y1 + y2) + sbx_beta_q(beta_hi, eta, u) * (y2 - y1));
+    let child_hi = 0.5 * ((y1 + y2) + sbx_beta_q(beta_hi, eta_plus_1, u) * (y2 - y1));
     (child_lo.clamp(lo, hi), child_hi.clamp(lo, hi))
 }
 
 /// Bounded simulated binary crossover, in place: each gene crosses with probability ½.
-fn sbx(bounds: &Bounds, eta: f64, c1: &mut [f64], c2: &mut [f64], rng: &mut Xoshiro256PlusPlus) {
+fn sbx(
+    bounds: &Bounds,
+    eta_plus_1: Exponent,
+    c1: &mut [f64],
+    c2: &mut [f64],
+    rng: &mut Xoshiro256PlusPlus,
+) {
     for j in 0..c1.len() {
         if uniform01(rng) > 0.5 || (c1[j] - c2[j]).abs() <= 1e-14 * bounds.width(j) {
             continue;
         }
         let (lo, hi) = (bounds.lower()[j], bounds.upper()[j]);
-        let (child_lo, child_hi) = sbx_gene(lo, hi, eta, c1[j], c2[j], uniform01(rng));
+        let (child_lo, child_hi) = sbx_gene(lo, hi, eta_plus_1, c1[j], c2[j], uniform01(rng));
         if uniform01(rng) <= 0.5 {
             c1[j] = child_hi;
             c2[j] = child_lo;
@@ -430,7 +458,7 @@ fn sbx(bounds: &Bounds, eta: f64, c1: &mut [f64], c2: &mut [f64], rng: &mut Xosh
 /// SBX keeping only the child that [`sbx`] would put in `c1` (for an odd offspring count).
 fn sbx_first_only(
     bounds: &Bounds,
-    eta: f64,
+    eta_plus_1: Exponent,
     c1: &mut [f64],
     other: &[f64],
     rng: &mut Xoshiro256PlusPlus,
@@ -440,7 +468,7 @@ fn sbx_first_only(
             continue;
         }
         let (lo, hi) = (bounds.lower()[j], bounds.upper()[j]);
-        let (child_lo, child_hi) = sbx_gene(lo, hi, eta, c1[j], other[j], uniform01(rng));
+        let (child_lo, child_hi) = sbx_gene(lo, hi, eta_plus_1, c1[j], other[j], uniform01(rng));
         c1[j] = if uniform01(rng) <= 0.5 { child_hi } else { child_lo };
     }
 }
@@ -448,12 +476,12 @@ fn sbx_first_only(
 /// Bounded polynomial mutation, in place (Deb's NSGA-II code).
 fn mutate(
     bounds: &Bounds,
-    eta: f64,
+    eta_plus_1: Exponent,
     probability: f64,
     child: &mut [f64],
     rng: &mut Xoshiro256PlusPlus,
 ) {
-    let power = 1.0 / (eta + 1.0);
+    let power = 1.0 / eta_plus_1.value;
     for j in 0..child.len() {
         if uniform01(rng) >= probability {
             continue;
@@ -466,11 +494,11 @@ fn mutate(
         let u = uniform01(rng);
         let delta_q = if u < 0.5 {
             let xy = 1.0 - delta1;
-            let val = 2.0 * u + (1.0 - 2.0 * u) * xy.powf(eta + 1.0);
+            let val = 2.0 * u + (1.0 - 2.0 * u) * eta_plus_1.pow(xy);
             val.powf(power) - 1.0
         } else {
             let xy = 1.0 - delta2;
-            let val = 2.0 * (1.0 - u) + 2.0 * (u - 0.5) * xy.powf(eta + 1.0);
+            let val = 2.0 * (1.0 - u) + 2.0 * (u - 0.5) * eta_plus_1.pow(xy);
             1.0 - val.powf(power)
         };
         child[j] = (y + delta_q * width).clamp(lo, hi);
