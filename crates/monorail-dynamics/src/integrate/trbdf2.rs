@@ -75,6 +75,13 @@ const HOLD_RATIO_MAX: f64 = 1.2;
 const NEWTON_FAIL_SHRINK: f64 = 0.25;
 /// Newton contraction rate above which the Jacobian is re-evaluated at the next step.
 const JACOBIAN_RECOMPUTE_RATE: f64 = 0.2;
+/// Factor on RADAU5's Newton tolerance `fnewt = max(10ε/rtol, min(0.03, √rtol))`. The stage
+/// slopes are recovered from the stage equations, `f = (z − ψ)/(d·h)`, which divides the Newton
+/// error by `d·h`; with the plain `fnewt` a tumbling body on a bushing
+/// (`tests/integrators_multibody.rs`) drifted in quaternion norm and diverged at rtol 1e-5,
+/// with this factor it is stable at every tolerance tried (cost: ≈ 1.5× the Newton
+/// iterations).
+const NEWTON_TOL_FACTOR: f64 = 0.03;
 /// Newton contraction rate treated as divergence.
 const NEWTON_DIVERGENCE_RATE: f64 = 0.99;
 
@@ -163,9 +170,10 @@ impl TrBdf2 {
             factor::lu_in_place_scratch::<usize, f64>(n, n, par, Default::default()),
             solve::solve_in_place_scratch::<usize, f64>(n, 1, par),
         ]);
-        // Newton tolerance relative to the error tolerance (Hairer & Wanner, RADAU5 `fnewt`).
-        let newton_tol =
-            (10.0 * f64::EPSILON / config.rel_tol).max(config.rel_tol.sqrt().min(0.03));
+        // Newton tolerance relative to the error tolerance: RADAU5's `fnewt` (Hairer & Wanner),
+        // tightened by NEWTON_TOL_FACTOR.
+        let newton_tol = NEWTON_TOL_FACTOR
+            * (10.0 * f64::EPSILON / config.rel_tol).max(config.rel_tol.sqrt().min(0.03));
         Ok(Self {
             config: config.clone(),
             n_states: n,
@@ -311,7 +319,11 @@ impl TrBdf2 {
             for i in 0..n {
                 self.z[i] += self.delta[(i, 0)];
             }
-            if norm == 0.0 || eta * norm <= self.newton_tol {
+            // At least two iterations (unless the predictor is exact), so the contraction rate
+            // θ is always measured: accepting the first iterate on the previous step's rate
+            // turns the scheme into a W-method with a Jacobian that is never refreshed, which
+            // loses stability once J is stale (seen on a tumbling body on a stiff bushing).
+            if norm == 0.0 || (k > 0 && eta * norm <= self.newton_tol) {
                 self.eta_old = eta;
                 return true;
             }
@@ -325,10 +337,28 @@ impl TrBdf2 {
         let n = self.n_states;
         let dh = D * h;
         self.theta_max = 0.0;
-        // Stage 2 (trapezoidal rule to t + γh), explicit-Euler predictor.
+        // Stage 2 (trapezoidal rule to t + γh). Predictor: the previous step's cubic Hermite
+        // extrapolated (follows curved trajectories to third order, which matters when stiff
+        // elements turn small off-trajectory errors into large forces); explicit Euler on the
+        // first step.
         for i in 0..n {
             self.psi[i] = self.y[i] + dh * self.f_n[i];
-            self.z[i] = self.y[i] + GAMMA * h * self.f_n[i];
+        }
+        if self.h_last_s > 0.0 {
+            let s = 1.0 + GAMMA * h / self.h_last_s;
+            hermite_into(
+                &self.y_prev,
+                &self.f_prev,
+                &self.y,
+                &self.f_n,
+                self.h_last_s,
+                s,
+                &mut self.z,
+            );
+        } else {
+            for i in 0..n {
+                self.z[i] = self.y[i] + GAMMA * h * self.f_n[i];
+            }
         }
         if !self.newton(sys, t + GAMMA * h, h) {
             return false;
@@ -339,11 +369,12 @@ impl TrBdf2 {
             // and free of the stiff amplification of the Newton residual).
             self.f2[i] = (self.z2[i] - self.psi[i]) / dh;
         }
-        // Stage 3 (BDF2 to t + h), predictor by linear extrapolation through yₙ and z₂.
+        // Stage 3 (BDF2 to t + h). Predictor: the cubic Hermite through (yₙ, fₙ) and (z₂, f₂)
+        // on [t, t + γh], extrapolated to t + h.
         for i in 0..n {
             self.psi[i] = self.y[i] + W * h * (self.f_n[i] + self.f2[i]);
-            self.z[i] = self.y[i] + (self.z2[i] - self.y[i]) / GAMMA;
         }
+        hermite_into(&self.y, &self.f_n, &self.z2, &self.f2, GAMMA * h, 1.0 / GAMMA, &mut self.z);
         if !self.newton(sys, t + h, h) {
             return false;
         }
@@ -559,17 +590,7 @@ impl Integrator for TrBdf2 {
             return;
         }
         let s = (time_s - self.t_prev_s) / h;
-        let s2 = s * s;
-        let s3 = s2 * s;
-        let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
-        let h10 = s3 - 2.0 * s2 + s;
-        let h01 = -2.0 * s3 + 3.0 * s2;
-        let h11 = s3 - s2;
-        for i in 0..self.n_states {
-            out[i] = h00 * self.y_prev[i]
-                + h * (h10 * self.f_prev[i] + h11 * self.f_n[i])
-                + h01 * self.y[i];
-        }
+        hermite_into(&self.y_prev, &self.f_prev, &self.y, &self.f_n, h, s, out);
     }
 
     fn stats(&self) -> &Stats {
@@ -578,5 +599,19 @@ impl Integrator for TrBdf2 {
 
     fn last_step_s(&self) -> f64 {
         self.h_last_s
+    }
+}
+
+/// Cubic Hermite polynomial through `(y0, f0)` at the start and `(y1, f1)` at the end of an
+/// interval of length `h`, evaluated at the fraction `s` of it (`s > 1` extrapolates).
+fn hermite_into(y0: &[f64], f0: &[f64], y1: &[f64], f1: &[f64], h: f64, s: f64, out: &mut [f64]) {
+    let s2 = s * s;
+    let s3 = s2 * s;
+    let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
+    let h10 = s3 - 2.0 * s2 + s;
+    let h01 = -2.0 * s3 + 3.0 * s2;
+    let h11 = s3 - s2;
+    for i in 0..out.len() {
+        out[i] = h00 * y0[i] + h * (h10 * f0[i] + h11 * f1[i]) + h01 * y1[i];
     }
 }
