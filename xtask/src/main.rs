@@ -13,6 +13,7 @@ mod compare;
 mod output;
 mod plot;
 mod sensitivity;
+mod sperling;
 mod track;
 mod tyre;
 
@@ -39,6 +40,8 @@ enum Command {
     Track(track::TrackArgs),
     /// Sobol' global sensitivity analysis: indices, ranking and top-k selection (Fig. 9).
     Sensitivity(sensitivity::SensitivityArgs),
+    /// Sperling index (GB/T 5599-2019) and ISO 2631-1 r.m.s. of accelerometer CSV columns.
+    Sperling(sperling::SperlingArgs),
     /// Characteristic curves of a tyre: Fx vs sx, Fy vs slip angle, Fz vs deflection.
     Tyre(tyre::TyreArgs),
 }
@@ -50,6 +53,7 @@ fn main() -> ExitCode {
         Command::CompareSaGa(args) => compare::run(args),
         Command::Track(args) => track::run(args),
         Command::Sensitivity(args) => sensitivity::run(args),
+        Command::Sperling(args) => sperling::run(args),
         Command::Tyre(args) => tyre::run(args),
     };
     match res {
