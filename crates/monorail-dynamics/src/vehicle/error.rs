@@ -86,6 +86,30 @@ pub enum VehicleError {
         /// What happened, with the quantity, its value and the limit.
         cause: String,
     },
+    /// A tyre's parameters were rejected by monorail-tyre.
+    #[error("tyre `{tyre}`: {source}")]
+    Tyre {
+        /// The tyre's name.
+        tyre: String,
+        /// The tyre crate's error.
+        source: monorail_tyre::TyreError,
+    },
+    /// The guideway could not be generated (monorail-track).
+    #[error("guideway: {0}")]
+    Track(#[from] monorail_track::TrackError),
+    /// The static equilibrium iteration did not converge.
+    #[error(
+        "static equilibrium not found after {iterations} Newton iterations (largest force \
+         residual {max_force_residual_n} N, moment {max_moment_residual_n_m} N·m)"
+    )]
+    EquilibriumNotFound {
+        /// Iterations made.
+        iterations: usize,
+        /// Largest force residual at the end, N.
+        max_force_residual_n: f64,
+        /// Largest moment residual at the end, N·m.
+        max_moment_residual_n_m: f64,
+    },
     /// The multibody engine reported an error (equilibrium, integration, modal analysis).
     #[error("multibody engine: {0}")]
     Dynamics(#[from] DynamicsError),

@@ -5,10 +5,24 @@
 //!   `fixtures/vehicle.toml` (AW0, 60 km/h).
 //! - [`ParamId`], [`ParameterCatalogue`]: the 34 parameters of METHOD §2.1 and the correction
 //!   coefficients k = 10ˣ·k₀ of Eq. (21).
+//! - [`VehicleModel`]: the 13 bodies, their joints and suspension, 24 [`TyreContact`]s with a
+//!   spin state each, on a [`monorail_track::Guideway`]; [`VehicleModel::equilibrium`],
+//!   [`VehicleModel::modal_analysis`] and [`VehicleModel::run`] / [`run_case`] (constant speed
+//!   on straight track from static equilibrium, fixed-rate output as a [`RunOutput`]).
+//!
+//! A model owns all its state (the guideway is shared read-only through an `Arc`), so runs in
+//! parallel threads share nothing mutable. See `docs/vehicle.md` for the model and its
+//! validation.
 
 mod catalogue;
+mod contact;
+mod equilibrium;
 mod error;
+mod excitation;
+mod modal;
+mod model;
 mod params;
+mod run;
 
 #[cfg(test)]
 mod tests;
@@ -18,12 +32,23 @@ pub use self::{
         BogiePosition, CatalogueEntry, DEFAULT_X_RANGE, N_PARAMS, ParamId, ParameterCatalogue,
         SuspensionParam, correction_factor,
     },
+    contact::{ContactState, ContactSurface, TyreContact, TyreSample},
+    equilibrium::{Equilibrium, FORCE_TOLERANCE, SPIN_RATE_TOLERANCE},
     error::VehicleError,
+    excitation::FADE_IN_M,
+    modal::{CarBodyMode, VehicleModal},
+    model::{
+        BodyInfo, BogieEnd, ComponentInfo, Side, TyreInfo, VehicleModel, VehicleSystem, WheelKind,
+    },
     params::{
         AirSpringParams, BodyParams, BogieGeometry, BogieLayout, BushingParams,
-        CorneringStiffnessChoice, GRAVITY_M_PER_S2, GuidewayParams, IntegratorChoice,
-        IrregularityParams, LateralLawChoice, MIN_OUTPUT_RATE_HZ, PairCoherence, RodParams,
-        RunConfig, SensorParams, SpectrumFamily, SuspensionParams, TractionControlParams,
-        TyreParams, VehicleDescription, VehicleParams,
+        CorneringStiffnessChoice, GuidewayParams, IntegratorChoice, IrregularityParams,
+        LateralLawChoice, MIN_OUTPUT_RATE_HZ, PairCoherence, RodParams, RunConfig, SensorParams,
+        SpectrumFamily, SuspensionParams, TractionControlParams, TyreParams, VehicleDescription,
+        VehicleParams,
+    },
+    run::{
+        BodySeries, ComponentSeries, RunOutput, RunStats, SENSOR_NAMES, SensorSeries, TyreSeries,
+        run_case,
     },
 };

@@ -22,9 +22,6 @@ use crate::vehicle::error::VehicleError;
 /// The vehicle's default description file, compiled in (`fixtures/vehicle.toml`).
 const SAFEGE_DEFAULT_TOML: &str = include_str!("../../../../fixtures/vehicle.toml");
 
-/// Standard gravity used throughout the vehicle model, m/s².
-pub const GRAVITY_M_PER_S2: f64 = 9.81;
-
 /// Mass, inertia and centre of gravity of one rigid body.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -299,8 +296,9 @@ pub struct VehicleParams {
 }
 
 /// A track irregularity spectrum family (coefficients in `monorail-track`; vehicle-data §2a).
-/// Running surfaces use the family's vertical spectrum, side walls its alignment spectrum.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+/// Running surfaces use the family's vertical spectrum, side walls its alignment spectrum (the
+/// power law has one spectrum for both).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum SpectrumFamily {
@@ -309,11 +307,24 @@ pub enum SpectrumFamily {
     /// German high-speed spectrum, high interference.
     GermanHighInterference,
     /// US FRA class 4.
+    #[serde(rename = "fra_class_4")]
     FraClass4,
     /// US FRA class 5.
+    #[serde(rename = "fra_class_5")]
     FraClass5,
     /// US FRA class 6.
+    #[serde(rename = "fra_class_6")]
     FraClass6,
+    /// The paper's Eq. (19), G(Ω) = a/(Ωⁿ + βⁿ), one-sided, Ω in rad/m, G in m²/(rad/m).
+    /// In TOML: `spectrum = { power_law = { a = 6.28e-7, beta_rad_per_m = 0.314, n = 2.0 } }`.
+    PowerLaw {
+        /// Roughness coefficient a, m²·(rad/m)^(n−1).
+        a: f64,
+        /// Corner wavenumber β, rad/m.
+        beta_rad_per_m: f64,
+        /// Exponent n.
+        n: f64,
+    },
 }
 
 /// How the right-hand profile of a pair of surfaces relates to the left-hand one.
@@ -749,6 +760,11 @@ impl SuspensionParams {
 impl IrregularityParams {
     /// Checks every field; the error names the first offending one.
     pub fn validate(&self) -> Result<(), VehicleError> {
+        if let SpectrumFamily::PowerLaw { a, beta_rad_per_m, n } = self.spectrum {
+            positive("irregularity.spectrum.power_law.a", a)?;
+            positive("irregularity.spectrum.power_law.beta_rad_per_m", beta_rad_per_m)?;
+            positive("irregularity.spectrum.power_law.n", n)?;
+        }
         non_negative("irregularity.running_psd_scale", self.running_psd_scale)?;
         non_negative("irregularity.wall_psd_scale", self.wall_psd_scale)?;
         positive("irregularity.wavelength_min_m", self.wavelength_min_m)?;

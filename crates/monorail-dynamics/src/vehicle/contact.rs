@@ -1,0 +1,387 @@
+//! The tyre contact element: a wheel on its carrier body pressing on one guideway surface.
+//!
+//! One [`TyreContact`] is a [`crate::UserElement`] between a ground marker (`i`) and the wheel
+//! centre marker on the carrier (`j`: a gearbox for driving wheels, the bogie frame for guide
+//! and stable wheels). The wheel's translational mass and its inertia about the transverse axes
+//! are lumped into the carrier; its spin is an extra state Ω, the **absolute** angular velocity
+//! of the wheel about its axle.
+//!
+//! # Geometry (METHOD §1, monorail-tyre's tyre frame)
+//! The vehicle is described in the frame moving at the running speed V, so the guideway
+//! material moves at −V·x̂ and the contact point of a wheel centre at moving-frame x sits at
+//! track position x_track = V·t + x. At that position the surface carries its rail's
+//! irregularity u(x) and slope u′(x) (monorail-track's sign conventions):
+//! - running surfaces: z = u, inward normal n = (−u′, 0, 1)/√(1 + u′²);
+//! - left wall: y = W + u, n = (u′, −1, 0)/√(1 + u′²); right wall: y = −W + u,
+//!   n = (−u′, 1, 0)/√(1 + u′²), with W the wall half width.
+//!
+//! With the wheel centre c, axle a (unit), radius R, the centre's height above the surface
+//! h = (c − s)·n and n⊥ = n − (n·a)a, the radial deflection is δ = R|n⊥| − h (a thin disc: the
+//! disc's nearest point to the plane lies R|n⊥| below the centre along n). The contact point is
+//! p = c − (h/|n⊥|)·n⊥/|n⊥|, on the surface. The tyre frame is radial e_r = n, rolling
+//! e_x = (a × n)/|a × n|, axial e_y = e_r × e_x (so the axle must point along +axial: +y for
+//! driving wheels, +z on the left wall, −z on the right wall).
+//!
+//! # Kinematics passed to monorail-tyre
+//! With v_rel = v_c + V·x̂ the centre velocity relative to the guideway material and ω_c the
+//! carrier's angular velocity, r = p − c:
+//! - deflection rate δ̇ = −v_rel·n (the surface slope makes the running surface rise under a
+//!   wheel at V·u′);
+//! - rolling velocity v_x = v_rel·e_x;
+//! - axial velocity of the contact point (v_rel + ω_c × r)·e_y;
+//! - spin Ω. Because Ω is absolute, the sliding velocity of the contact point along e_x is
+//!   exactly v_x − Ω·|r| for r ∥ e_r and a = e_y: the carrier's own pitch rate cancels.
+//!
+//! # Loads
+//! The force F = F_r e_r + F_x e_x + F_y e_y (Eqs. 8, 9, 14) acts on the wheel at p. Its moment
+//! about the wheel centre, M = r × F + M_z e_r, has an axial part M·a that spins the wheel
+//! (I_s Ω̇ = M·a, exact for an axisymmetric rotor); the carrier gets the force at p and the
+//! couple −(M·a)a + M_z e_r, plus the gyroscopic reaction −I_s Ω (ω_c × a) of the spinning
+//! wheel being turned with its carrier. The guideway (ground) takes the reaction.
+//!
+//! With `axial_slip_force == false` (guide/stable wheels only, the "horizontal spring"
+//! simplification) F_y and M_z are set to zero: the wheel is a radial spring–damper with
+//! rolling friction only.
+
+use std::cell::Cell;
+use std::sync::Arc;
+
+use monorail_track::{Guideway, Rail};
+use monorail_tyre::{ContactForces, ContactKinematics, Tyre};
+use nalgebra::Vector3;
+
+use crate::{ElementInput, ElementStiffness, MarkerId, MarkerKinematics, UserElement, Wrench};
+
+/// Which guideway surface a wheel presses on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ContactSurface {
+    /// Left running surface (z = 0 + irregularity): left driving wheels.
+    LeftRunning,
+    /// Right running surface.
+    RightRunning,
+    /// Left side wall (y = +W): left guide and stable wheels.
+    LeftWall,
+    /// Right side wall (y = −W).
+    RightWall,
+}
+
+impl ContactSurface {
+    /// The rail of monorail-track whose irregularity this surface carries.
+    pub fn rail(self) -> Rail {
+        match self {
+            ContactSurface::LeftRunning => Rail::LeftRunning,
+            ContactSurface::RightRunning => Rail::RightRunning,
+            ContactSurface::LeftWall => Rail::LeftGuide,
+            ContactSurface::RightWall => Rail::RightGuide,
+        }
+    }
+}
+
+/// Everything about one contact at one instant (for outputs and tests).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactState {
+    /// Radial deflection δ, m (≤ 0: out of contact).
+    pub deflection_m: f64,
+    /// Deflection rate dδ/dt, m/s.
+    pub deflection_rate_m_per_s: f64,
+    /// Forces, slips and friction from monorail-tyre (tyre frame, on the wheel).
+    pub forces: ContactForces,
+    /// Contact point, moving frame, m.
+    pub point_m: Vector3<f64>,
+    /// Radial unit vector e_r (surface normal towards the wheel), ground axes.
+    pub radial: Vector3<f64>,
+    /// Rolling unit vector e_x, ground axes.
+    pub rolling: Vector3<f64>,
+    /// Axial unit vector e_y, ground axes.
+    pub axial: Vector3<f64>,
+    /// Wheel axle (unit), ground axes.
+    pub axle: Vector3<f64>,
+    /// Moment of the contact forces about the axle, N·m (drives the spin state).
+    pub spin_moment_n_m: f64,
+}
+
+/// Contact geometry in ground axes and the tyre-frame kinematics.
+#[derive(Debug, Clone, Copy)]
+struct Geometry {
+    normal: Vector3<f64>,
+    rolling: Vector3<f64>,
+    axial: Vector3<f64>,
+    axle: Vector3<f64>,
+    /// From the wheel centre to the contact point.
+    arm: Vector3<f64>,
+    kinematics: ContactKinematics,
+}
+
+/// The per-tyre quantities a run records, as left by the last evaluation.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TyreSample {
+    /// Radial deflection δ, m.
+    pub deflection_m: f64,
+    /// Radial force F_r, N.
+    pub radial_force_n: f64,
+    /// Rolling force F_x, N.
+    pub rolling_force_n: f64,
+    /// Axial force F_y, N.
+    pub axial_force_n: f64,
+    /// Longitudinal slip s_x (0 out of contact).
+    pub sx: f64,
+    /// Sideslip s_y (0 out of contact).
+    pub sy: f64,
+}
+
+/// A tyre pressing on a guideway surface (see the module docs).
+///
+/// It keeps the [`TyreSample`] of its last evaluation in a `Cell` (written by every
+/// evaluation, read only by the output recorder right after a fresh evaluation), so recording
+/// needs no second tyre evaluation; the element's forces never depend on it. The `Cell` makes
+/// the element `Send` but not `Sync`: each run owns its model.
+#[derive(Debug, Clone)]
+pub struct TyreContact {
+    last: Cell<TyreSample>,
+    ground: MarkerId,
+    wheel: MarkerId,
+    surface: ContactSurface,
+    axle_body: Vector3<f64>,
+    tyre: Tyre,
+    radius_m: f64,
+    spin_state: usize,
+    spin_inertia_kg_m2: f64,
+    speed_m_per_s: f64,
+    wall_half_width_m: f64,
+    axial_slip_force: bool,
+    guideway: Arc<Guideway>,
+}
+
+/// Construction data of a [`TyreContact`].
+#[derive(Debug, Clone)]
+pub(crate) struct TyreContactSpec {
+    pub(crate) ground: MarkerId,
+    pub(crate) wheel: MarkerId,
+    pub(crate) surface: ContactSurface,
+    /// Axle direction (unit) in the carrier's body axes, pointing along +axial.
+    pub(crate) axle_body: Vector3<f64>,
+    pub(crate) tyre: Tyre,
+    /// Index of the spin state in the extra-state block.
+    pub(crate) spin_state: usize,
+    pub(crate) spin_inertia_kg_m2: f64,
+    pub(crate) speed_m_per_s: f64,
+    pub(crate) wall_half_width_m: f64,
+    pub(crate) axial_slip_force: bool,
+    pub(crate) guideway: Arc<Guideway>,
+}
+
+impl TyreContact {
+    pub(crate) fn new(spec: TyreContactSpec) -> TyreContact {
+        TyreContact {
+            last: Cell::new(TyreSample::default()),
+            ground: spec.ground,
+            wheel: spec.wheel,
+            surface: spec.surface,
+            axle_body: spec.axle_body.normalize(),
+            radius_m: spec.tyre.params().radius_m,
+            tyre: spec.tyre,
+            spin_state: spec.spin_state,
+            spin_inertia_kg_m2: spec.spin_inertia_kg_m2,
+            speed_m_per_s: spec.speed_m_per_s,
+            wall_half_width_m: spec.wall_half_width_m,
+            axial_slip_force: spec.axial_slip_force,
+            guideway: spec.guideway,
+        }
+    }
+
+    /// The surface this wheel presses on.
+    pub fn surface(&self) -> ContactSurface {
+        self.surface
+    }
+
+    /// The monorail-tyre model.
+    pub fn tyre(&self) -> &Tyre {
+        &self.tyre
+    }
+
+    /// Index of this wheel's spin state in the extra-state block.
+    pub fn spin_state(&self) -> usize {
+        self.spin_state
+    }
+
+    /// The recorded quantities of the last evaluation (see the type docs).
+    pub fn last_sample(&self) -> TyreSample {
+        self.last.get()
+    }
+
+    /// Spin inertia of the wheel about its axle, kg·m².
+    pub fn spin_inertia_kg_m2(&self) -> f64 {
+        self.spin_inertia_kg_m2
+    }
+
+    /// The wheel-centre marker on the carrier.
+    pub fn wheel_marker(&self) -> MarkerId {
+        self.wheel
+    }
+
+    /// Surface normal n (towards the wheel) and the centre's height h above the surface, m.
+    #[inline(always)]
+    fn surface_frame(&self, time_s: f64, centre: &Vector3<f64>) -> (Vector3<f64>, f64) {
+        let x_track_m = self.speed_m_per_s * time_s + centre.x;
+        let sample = self.guideway.sample(self.surface.rail(), x_track_m);
+        let inv_norm = 1.0 / (1.0 + sample.slope * sample.slope).sqrt();
+        match self.surface {
+            ContactSurface::LeftRunning | ContactSurface::RightRunning => (
+                Vector3::new(-sample.slope * inv_norm, 0.0, inv_norm),
+                (centre.z - sample.value_m) * inv_norm,
+            ),
+            ContactSurface::LeftWall => (
+                Vector3::new(sample.slope * inv_norm, -inv_norm, 0.0),
+                (self.wall_half_width_m + sample.value_m - centre.y) * inv_norm,
+            ),
+            ContactSurface::RightWall => (
+                Vector3::new(-sample.slope * inv_norm, inv_norm, 0.0),
+                (centre.y + self.wall_half_width_m - sample.value_m) * inv_norm,
+            ),
+        }
+    }
+
+    /// Radial deflection only (cheap; for contact checks), m.
+    #[inline]
+    pub fn deflection_m(&self, time_s: f64, wheel: &MarkerKinematics) -> f64 {
+        let (normal, height_m) = self.surface_frame(time_s, &wheel.position_m);
+        let axle = wheel.rotation * self.axle_body;
+        let normal_perp = normal - normal.dot(&axle) * axle;
+        self.radius_m * normal_perp.norm() - height_m
+    }
+
+    /// Contact geometry and the kinematics handed to monorail-tyre (see the module docs).
+    #[inline(always)]
+    fn geometry(&self, time_s: f64, wheel: &MarkerKinematics, spin_rad_per_s: f64) -> Geometry {
+        let centre = wheel.position_m;
+        let (normal, height_m) = self.surface_frame(time_s, &centre);
+        let axle = wheel.rotation * self.axle_body;
+        let normal_dot_axle = normal.dot(&axle);
+        let normal_perp = normal - normal_dot_axle * axle;
+        let perp_norm_sq = normal_perp.norm_squared();
+        let perp_norm = perp_norm_sq.sqrt();
+        let deflection_m = self.radius_m * perp_norm - height_m;
+        let arm = -(height_m / perp_norm_sq) * normal_perp;
+        let rolling_raw = axle.cross(&normal);
+        let rolling = rolling_raw / rolling_raw.norm();
+        let axial = normal.cross(&rolling);
+        let relative_velocity = wheel.velocity_m_per_s + Vector3::new(self.speed_m_per_s, 0.0, 0.0);
+        let omega = &wheel.angular_velocity_rad_per_s;
+        let kinematics = ContactKinematics {
+            deflection_m,
+            deflection_rate_m_per_s: -relative_velocity.dot(&normal),
+            rolling_velocity_m_per_s: relative_velocity.dot(&rolling),
+            axial_velocity_m_per_s: (relative_velocity + omega.cross(&arm)).dot(&axial),
+            spin_rad_per_s,
+        };
+        Geometry { normal, rolling, axial, axle, arm, kinematics }
+    }
+
+    /// Forces of monorail-tyre for `geometry`, with the axial switch applied.
+    #[inline(always)]
+    fn forces(&self, geometry: &Geometry) -> ContactForces {
+        let mut forces = self.tyre.forces(&geometry.kinematics);
+        if !self.axial_slip_force {
+            forces.axial_force_n = 0.0;
+            forces.aligning_moment_n_m = 0.0;
+        }
+        forces
+    }
+
+    /// The full contact state at `time_s` for the wheel-centre kinematics `wheel` and spin Ω
+    /// (rad/s).
+    pub fn state(
+        &self,
+        time_s: f64,
+        wheel: &MarkerKinematics,
+        spin_rad_per_s: f64,
+    ) -> ContactState {
+        let g = self.geometry(time_s, wheel, spin_rad_per_s);
+        let forces = self.forces(&g);
+        let force = forces.radial_force_n * g.normal
+            + forces.rolling_force_n * g.rolling
+            + forces.axial_force_n * g.axial;
+        let spin_moment_n_m =
+            g.arm.cross(&force).dot(&g.axle) + forces.aligning_moment_n_m * g.normal.dot(&g.axle);
+        ContactState {
+            deflection_m: g.kinematics.deflection_m,
+            deflection_rate_m_per_s: g.kinematics.deflection_rate_m_per_s,
+            forces,
+            point_m: wheel.position_m + g.arm,
+            radial: g.normal,
+            rolling: g.rolling,
+            axial: g.axial,
+            axle: g.axle,
+            spin_moment_n_m,
+        }
+    }
+
+    /// The force (ground axes, N) on the wheel at the contact point of `state`.
+    pub fn force_n(state: &ContactState) -> Vector3<f64> {
+        state.forces.radial_force_n * state.radial
+            + state.forces.rolling_force_n * state.rolling
+            + state.forces.axial_force_n * state.axial
+    }
+}
+
+impl UserElement for TyreContact {
+    fn markers(&self) -> [MarkerId; 2] {
+        [self.ground, self.wheel]
+    }
+
+    #[inline]
+    fn evaluate(&self, input: &ElementInput<'_>, extra_state_derivatives: &mut [f64]) -> Wrench {
+        let wheel = input.marker_j;
+        let spin_rad_per_s = input.extra_states[self.spin_state];
+        let g = self.geometry(input.time_s, wheel, spin_rad_per_s);
+        if g.kinematics.deflection_m <= 0.0 {
+            // Out of contact: no contact force; the spin keeps its rate, the carrier still
+            // feels the spinning wheel's gyroscopic reaction.
+            let gyroscopic = -self.spin_inertia_kg_m2
+                * spin_rad_per_s
+                * wheel.angular_velocity_rad_per_s.cross(&g.axle);
+            self.last.set(TyreSample {
+                deflection_m: g.kinematics.deflection_m,
+                ..TyreSample::default()
+            });
+            return Wrench {
+                force_n: Vector3::zeros(),
+                moment_nm: gyroscopic,
+                point_m: wheel.position_m,
+            };
+        }
+        let forces = self.forces(&g);
+        self.last.set(TyreSample {
+            deflection_m: g.kinematics.deflection_m,
+            radial_force_n: forces.radial_force_n,
+            rolling_force_n: forces.rolling_force_n,
+            axial_force_n: forces.axial_force_n,
+            sx: forces.sx,
+            sy: forces.sy,
+        });
+        let force = forces.radial_force_n * g.normal
+            + forces.rolling_force_n * g.rolling
+            + forces.axial_force_n * g.axial;
+        let aligning = forces.aligning_moment_n_m * g.normal;
+        let spin_moment_n_m = (g.arm.cross(&force) + aligning).dot(&g.axle);
+        extra_state_derivatives[self.spin_state] += spin_moment_n_m / self.spin_inertia_kg_m2;
+        let gyroscopic = -self.spin_inertia_kg_m2
+            * spin_rad_per_s
+            * wheel.angular_velocity_rad_per_s.cross(&g.axle);
+        Wrench {
+            force_n: force,
+            moment_nm: aligning - spin_moment_n_m * g.axle + gyroscopic,
+            point_m: wheel.position_m + g.arm,
+        }
+    }
+
+    fn stiffness(&self) -> ElementStiffness {
+        let p = self.tyre.params();
+        ElementStiffness {
+            translational_n_per_m: p.radial_stiffness_n_per_m,
+            rotational_nm_per_rad: 0.0,
+            translational_damping_n_s_per_m: p.radial_damping_n_s_per_m,
+            rotational_damping_nm_s_per_rad: 0.0,
+        }
+    }
+}

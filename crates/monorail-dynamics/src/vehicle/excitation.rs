@@ -1,0 +1,120 @@
+//! The guideway a run drives on: the four rails of monorail-track built from the description's
+//! [`IrregularityParams`], laid out so the vehicle starts on a flat track.
+//!
+//! Layout: the grid starts 1 m ahead of the leading wheel's position at t = 0 and the profiles
+//! fade in over [`FADE_IN_M`] (monorail-track's raised cosine), so every wheel starts on zero
+//! irregularity (the profile is held at its first value, 0, before the grid) and the static
+//! equilibrium is exact. The grid reaches past the leading wheel's position at the end of the
+//! run plus a margin.
+//!
+//! Spectra: the family's vertical spectrum on the running surfaces and its alignment spectrum
+//! on the side walls, scaled by `running_psd_scale` / `wall_psd_scale` (profiles multiplied by
+//! the square root). Coherence: in-phase makes the right rail a copy of the left one, anti-phase
+//! its negative, so a symmetric excitation is exactly symmetric.
+
+use std::sync::Arc;
+
+use monorail_track::{
+    Direction, FraClass, GermanLevel, Guideway, GuidewayConfig, PowerLawPsd, Psd, Rail, RailConfig,
+    RailwayPsd, SynthesisMethod, TrackGeometry, WavelengthBand,
+};
+
+use crate::vehicle::error::VehicleError;
+use crate::vehicle::params::{IrregularityParams, PairCoherence, SpectrumFamily};
+
+/// Length of the fade-in of the irregularities ahead of the vehicle, m.
+pub const FADE_IN_M: f64 = 10.0;
+
+/// Extra track beyond the last wheel position of a run, m.
+const END_MARGIN_M: f64 = 5.0;
+
+/// Builds the four-rail guideway for a run whose leading wheel starts at moving-frame position
+/// `x_front_m` and runs at `speed_m_per_s` for `duration_s`.
+pub(crate) fn build_guideway(
+    irregularity: &IrregularityParams,
+    x_front_m: f64,
+    speed_m_per_s: f64,
+    duration_s: f64,
+) -> Result<Arc<Guideway>, VehicleError> {
+    let x_start_m = x_front_m + 1.0;
+    let x_end_m = x_front_m + speed_m_per_s * duration_s + END_MARGIN_M;
+    let length_m = (x_end_m - x_start_m).max(FADE_IN_M + END_MARGIN_M);
+    let band = WavelengthBand::new(irregularity.wavelength_min_m, irregularity.wavelength_max_m)?;
+    let vertical = spectrum(irregularity.spectrum, Direction::Vertical)?;
+    let alignment = spectrum(irregularity.spectrum, Direction::Alignment)?;
+    let rail_config = |rail: Rail| RailConfig {
+        psd: match rail.direction() {
+            Direction::Vertical => vertical.clone(),
+            Direction::Alignment => alignment.clone(),
+        },
+        band,
+        method: SynthesisMethod::InverseFft,
+    };
+    let config = GuidewayConfig {
+        x_start_m,
+        length_m,
+        spacing_m: irregularity.sample_spacing_m,
+        seed: irregularity.seed,
+        fade_in_m: FADE_IN_M,
+        rails: Rail::ALL.map(rail_config),
+        geometry: TrackGeometry::Straight,
+    };
+    let generated = Guideway::generate(&config)?;
+    let mut profiles: [Vec<f64>; 4] = Rail::ALL.map(|rail| generated.profile_m(rail));
+    let running_factor = irregularity.running_psd_scale.sqrt();
+    let wall_factor = irregularity.wall_psd_scale.sqrt();
+    for rail in Rail::ALL {
+        let factor = match rail.direction() {
+            Direction::Vertical => running_factor,
+            Direction::Alignment => wall_factor,
+        };
+        for value in &mut profiles[rail.index()] {
+            *value *= factor;
+        }
+    }
+    apply_coherence(
+        &mut profiles,
+        Rail::LeftRunning,
+        Rail::RightRunning,
+        irregularity.running_coherence,
+    );
+    apply_coherence(&mut profiles, Rail::LeftGuide, Rail::RightGuide, irregularity.wall_coherence);
+    let guideway = Guideway::from_profiles(
+        x_start_m,
+        irregularity.sample_spacing_m,
+        [&profiles[0], &profiles[1], &profiles[2], &profiles[3]],
+    )?;
+    Ok(Arc::new(guideway))
+}
+
+fn apply_coherence(
+    profiles: &mut [Vec<f64>; 4],
+    left: Rail,
+    right: Rail,
+    coherence: PairCoherence,
+) {
+    let sign = match coherence {
+        PairCoherence::Independent => return,
+        PairCoherence::InPhase => 1.0,
+        PairCoherence::AntiPhase => -1.0,
+    };
+    let copy: Vec<f64> = profiles[left.index()].iter().map(|v| sign * v).collect();
+    profiles[right.index()] = copy;
+}
+
+fn spectrum(family: SpectrumFamily, direction: Direction) -> Result<Arc<dyn Psd>, VehicleError> {
+    Ok(match family {
+        SpectrumFamily::GermanLowInterference => {
+            Arc::new(RailwayPsd::german(GermanLevel::LowInterference, direction))
+        }
+        SpectrumFamily::GermanHighInterference => {
+            Arc::new(RailwayPsd::german(GermanLevel::HighInterference, direction))
+        }
+        SpectrumFamily::FraClass4 => Arc::new(RailwayPsd::fra(FraClass::Four, direction)),
+        SpectrumFamily::FraClass5 => Arc::new(RailwayPsd::fra(FraClass::Five, direction)),
+        SpectrumFamily::FraClass6 => Arc::new(RailwayPsd::fra(FraClass::Six, direction)),
+        SpectrumFamily::PowerLaw { a, beta_rad_per_m, n } => {
+            Arc::new(PowerLawPsd::new(a, beta_rad_per_m, n)?)
+        }
+    })
+}

@@ -1,0 +1,783 @@
+//! The SAFEGE vehicle assembled on the multibody core (METHOD §2): 13 bodies, their joints and
+//! suspension elements, 24 tyre contacts with one spin state each, and the divergence checks.
+//!
+//! # Topology
+//! | bodies | count | joined to | by |
+//! |---|---|---|---|
+//! | car body | 1 | 2 bolsters | centre mount (stiff bushing) + 2 traction rods each |
+//! | bolster | 2 | 2 suspension beams each | 1 air spring per beam |
+//! | suspension beam (left, right) | 4 | its bogie frame | pendulum pin (stiff bushing, soft roll) |
+//! | bogie frame | 2 | 2 gearboxes each; the side walls | 2 rubber bushings per gearbox; 4 guide + 4 stable wheels |
+//! | gearbox unit | 4 | the running surfaces | 2 driving wheels each |
+//!
+//! Joints that are pins in reality are stiff bushings: the **pendulum pins** (beam to frame;
+//! stiff in translation and tilt, soft about the longitudinal axis so the car swings like a
+//! pendulum) and the bolster's **centre mount** on the car roof (stiff vertically and laterally;
+//! soft longitudinally and in yaw, which the traction rods carry). Stiff bushings keep the model
+//! a set of free bodies joined by force elements — no constraint equations, an ordinary ODE for
+//! explicit integrators — and the stiffnesses are chosen so their local modes lie above the
+//! 0.5–40 Hz ride band but within the explicit step's stability limit (see `docs/vehicle.md`).
+//!
+//! The moving frame (METHOD §1): the core's ground frame moves with the vehicle at V; the
+//! guideway material moves at −V·x̂ in it, which the tyre contacts account for. A soft
+//! longitudinal spring–damper to that frame (the traction controller) holds the car on its
+//! schedule.
+//!
+//! The air springs carry their static load as a preload (levelling valves keep the nominal
+//! height), shared by the lever rule from the centre of gravity of car body and bolsters.
+
+use std::sync::Arc;
+
+use monorail_track::Guideway;
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+
+use crate::vehicle::catalogue::BogiePosition;
+use crate::vehicle::contact::{ContactState, ContactSurface, TyreContact, TyreContactSpec};
+use crate::vehicle::error::VehicleError;
+use crate::vehicle::excitation::build_guideway;
+use crate::vehicle::params::{
+    BodyParams, BushingParams, CorneringStiffnessChoice, LateralLawChoice, TyreParams,
+    VehicleDescription,
+};
+use crate::{
+    AirSpringParams as CoreAirSpring, BodyId, BodyParams as CoreBody, BushingParams as CoreBushing,
+    Characteristic, ElementId, MarkerId, MultibodySystem, OdeSystem, STANDARD_GRAVITY_M_PER_S2,
+    StateCheck, SystemBuilder, TractionRodParams,
+};
+
+/// The three kinds of wheel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum WheelKind {
+    /// Pneumatic running tyre on a gearbox, on a running surface.
+    Driving,
+    /// Solid-rubber guide wheel on the frame, high on a side wall.
+    Guide,
+    /// Solid-rubber stable wheel on the frame, low on a side wall.
+    Stable,
+}
+
+impl WheelKind {
+    /// `"driving"`, `"guide"` or `"stable"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            WheelKind::Driving => "driving",
+            WheelKind::Guide => "guide",
+            WheelKind::Stable => "stable",
+        }
+    }
+}
+
+/// Which side of the guideway.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Side {
+    /// y > 0.
+    Left,
+    /// y < 0.
+    Right,
+}
+
+impl Side {
+    /// +1 for left, −1 for right.
+    pub fn sign(self) -> f64 {
+        match self {
+            Side::Left => 1.0,
+            Side::Right => -1.0,
+        }
+    }
+
+    /// `"left"` or `"right"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Side::Left => "left",
+            Side::Right => "right",
+        }
+    }
+}
+
+/// Which end of a bogie (front or rear gearbox / wheel pair).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum BogieEnd {
+    /// +x end of the bogie.
+    Leading,
+    /// −x end of the bogie.
+    Trailing,
+}
+
+impl BogieEnd {
+    fn sign(self) -> f64 {
+        match self {
+            BogieEnd::Leading => 1.0,
+            BogieEnd::Trailing => -1.0,
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            BogieEnd::Leading => "leading",
+            BogieEnd::Trailing => "trailing",
+        }
+    }
+}
+
+/// Identity and static data of one of the 24 tyres.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TyreInfo {
+    /// Name, e.g. `"front.guide.leading_left"`.
+    pub name: String,
+    /// Which wheel kind.
+    pub kind: WheelKind,
+    /// Which bogie.
+    pub bogie: BogiePosition,
+    /// Which end of the bogie.
+    pub end: BogieEnd,
+    /// Which side.
+    pub side: Side,
+    /// Unloaded radius, m.
+    pub radius_m: f64,
+    /// Tread width, m.
+    pub width_m: f64,
+    /// The contact element.
+    pub element: ElementId,
+}
+
+/// One of the 13 bodies.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodyInfo {
+    /// Name, e.g. `"front.frame"`.
+    pub name: String,
+    /// The core's id.
+    pub id: BodyId,
+}
+
+/// An elastic component whose force is recorded: a gearbox bushing set or an air spring.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ComponentInfo {
+    /// Name, e.g. `"front.gearbox.leading"` or `"rear.air_spring.left"`.
+    pub name: String,
+    /// Its force elements (2 bushings for a gearbox set, 1 air spring).
+    pub elements: Vec<ElementId>,
+}
+
+/// The vehicle's ODE: the multibody system plus the vehicle's divergence checks.
+///
+/// Divergence ("rollover"), checked after every accepted step: car-body roll beyond
+/// `max_car_body_roll_rad`, car-body lateral displacement from equilibrium beyond
+/// `max_car_body_lateral_m`, or a bogie lifted off: **all four running tyres of a bogie** out
+/// of contact. (Issue 9 says "all tyres of a bogie"; the guide and stable wheels are preloaded
+/// against side walls that the model treats as unbounded planes, so they cannot all lose
+/// contact while the bogie is inside the girder: lift-off of the running tyres is the earliest
+/// sign of the bogie leaving it, and a stricter test.) Non-finite states are caught by the
+/// integration driver.
+#[derive(Debug, Clone)]
+pub struct VehicleSystem {
+    mbs: MultibodySystem<TyreContact>,
+    car_body: BodyId,
+    reference_lateral_m: f64,
+    max_roll_rad: f64,
+    max_lateral_m: f64,
+    /// Per bogie, indices into the user elements of its four driving wheels.
+    bogie_tyres: [Vec<usize>; 2],
+}
+
+impl VehicleSystem {
+    /// The underlying multibody system.
+    pub fn multibody(&self) -> &MultibodySystem<TyreContact> {
+        &self.mbs
+    }
+
+    /// Mutable access to the multibody system (for output evaluation).
+    pub fn multibody_mut(&mut self) -> &mut MultibodySystem<TyreContact> {
+        &mut self.mbs
+    }
+
+    /// Makes state `y` (normally the equilibrium) the reference of the lateral limit.
+    pub(crate) fn set_reference(&mut self, y: &[f64]) {
+        let (position, _) = self.mbs.body_pose(y, self.car_body);
+        self.reference_lateral_m = position.y;
+    }
+
+    /// The first bogie (if any) whose running tyres are all out of contact in state `y` at
+    /// `time_s`, with the largest of their deflections.
+    fn bogie_out_of_contact(&self, time_s: f64, y: &[f64]) -> Option<(BogiePosition, f64)> {
+        let users = self.mbs.user_elements();
+        for (bogie, tyres) in BogiePosition::ALL.iter().zip(&self.bogie_tyres) {
+            let mut largest = f64::NEG_INFINITY;
+            for &k in tyres {
+                let contact = &users[k];
+                let wheel = self.mbs.marker_kinematics(y, contact.wheel_marker());
+                largest = largest.max(contact.deflection_m(time_s, &wheel));
+                if largest > 0.0 {
+                    break;
+                }
+            }
+            if largest <= 0.0 {
+                return Some((*bogie, largest));
+            }
+        }
+        None
+    }
+}
+
+impl OdeSystem for VehicleSystem {
+    fn n_states(&self) -> usize {
+        self.mbs.n_states()
+    }
+
+    #[inline]
+    fn rhs(&mut self, time_s: f64, y: &[f64], dydt: &mut [f64]) {
+        self.mbs.rhs(time_s, y, dydt);
+    }
+
+    fn check_state(&self, time_s: f64, y: &[f64]) -> StateCheck {
+        let (position, orientation) = self.mbs.body_pose(y, self.car_body);
+        let (roll, _, _) = orientation.euler_angles();
+        // A NaN roll or displacement also counts as diverged.
+        if roll.is_nan() || roll.abs() > self.max_roll_rad {
+            return StateCheck::Diverged {
+                quantity: "car-body roll (rad)",
+                value: roll,
+                limit: self.max_roll_rad,
+            };
+        }
+        let lateral = position.y - self.reference_lateral_m;
+        if lateral.is_nan() || lateral.abs() > self.max_lateral_m {
+            return StateCheck::Diverged {
+                quantity: "car-body lateral displacement (m)",
+                value: lateral,
+                limit: self.max_lateral_m,
+            };
+        }
+        if let Some((bogie, deflection)) = self.bogie_out_of_contact(time_s, y) {
+            let quantity = match bogie {
+                BogiePosition::Front => {
+                    "front bogie lifted off: largest running-tyre deflection (m)"
+                }
+                BogiePosition::Rear => "rear bogie lifted off: largest running-tyre deflection (m)",
+            };
+            return StateCheck::Diverged { quantity, value: deflection, limit: 0.0 };
+        }
+        StateCheck::Ok
+    }
+}
+
+/// The assembled vehicle with its guideway: what a run integrates.
+#[derive(Debug, Clone)]
+pub struct VehicleModel {
+    pub(crate) system: VehicleSystem,
+    pub(crate) description: VehicleDescription,
+    pub(crate) guideway: Arc<Guideway>,
+    pub(crate) tyres: Vec<TyreInfo>,
+    pub(crate) bodies: Vec<BodyInfo>,
+    pub(crate) gearbox_sets: Vec<ComponentInfo>,
+    pub(crate) air_springs: Vec<ComponentInfo>,
+    pub(crate) car_body: BodyId,
+    /// Elements with a marker on the car body, with the sign of their load on it.
+    pub(crate) car_body_elements: Vec<(ElementId, f64)>,
+    /// Sensor points relative to the car-body centre of gravity, body axes (front, centre, rear).
+    pub(crate) sensors_body_m: [Vector3<f64>; 3],
+}
+
+/// Nominal load of each tyre for the load-proportional cornering stiffness (N), or `None` for
+/// the constant law.
+type NominalLoads<'a> = Option<&'a [f64]>;
+
+impl VehicleModel {
+    /// Assembles the vehicle of `description` (validated first) on a guideway generated from
+    /// its irregularity settings, long enough for its run.
+    pub fn new(description: &VehicleDescription) -> Result<VehicleModel, VehicleError> {
+        description.validate()?;
+        let geometry = &description.vehicle.bogie.geometry;
+        let half_distance = 0.5 * description.vehicle.bogie.centre_distance_m;
+        let x_front = half_distance
+            + geometry.guide_wheel_x_m.max(geometry.stable_wheel_x_m).max(
+                description.vehicle.bogie.gearbox.cg_m[0]
+                    + description.vehicle.front.driving_wheel.radius_m,
+            );
+        let guideway = build_guideway(
+            &description.irregularity,
+            x_front,
+            description.run.speed_m_per_s,
+            description.run.duration_s,
+        )?;
+        VehicleModel::assemble(description, guideway, None)
+    }
+
+    /// Re-assembles the same vehicle on the same guideway with load-proportional cornering
+    /// stiffness whose nominal loads are `nominal_loads_n` (one per tyre, N).
+    pub(crate) fn with_nominal_loads(
+        &self,
+        nominal_loads_n: &[f64],
+    ) -> Result<VehicleModel, VehicleError> {
+        VehicleModel::assemble(&self.description, self.guideway.clone(), Some(nominal_loads_n))
+    }
+
+    fn assemble(
+        description: &VehicleDescription,
+        guideway: Arc<Guideway>,
+        nominal_loads: NominalLoads<'_>,
+    ) -> Result<VehicleModel, VehicleError> {
+        let vehicle = &description.vehicle;
+        let run = &description.run;
+        let layout = &vehicle.bogie;
+        let geometry = &layout.geometry;
+        let mut builder = SystemBuilder::<TyreContact>::new();
+        builder.set_gravity(Vector3::new(0.0, 0.0, -STANDARD_GRAVITY_M_PER_S2));
+        let mut bodies = Vec::new();
+        let mut add_body = |builder: &mut SystemBuilder<TyreContact>,
+                            name: String,
+                            params: &BodyParams,
+                            offset_x: f64|
+         -> Result<BodyId, VehicleError> {
+            let [x, y, z] = params.cg_m;
+            let id = builder.add_body(CoreBody {
+                name: name.clone(),
+                mass_kg: params.mass_kg,
+                inertia_kg_m2: Matrix3::from(params.inertia_tensor_kg_m2()).transpose(),
+                position_m: Vector3::new(x + offset_x, y, z),
+                orientation: UnitQuaternion::identity(),
+            })?;
+            bodies.push(BodyInfo { name, id });
+            Ok(id)
+        };
+        let car_body = add_body(&mut builder, "car_body".to_owned(), &vehicle.car_body, 0.0)?;
+        let ground = builder.add_marker_at(
+            BodyId::GROUND,
+            "ground",
+            Vector3::zeros(),
+            UnitQuaternion::identity(),
+        )?;
+        let identity = UnitQuaternion::identity();
+        let marker = |builder: &mut SystemBuilder<TyreContact>,
+                      body: BodyId,
+                      name: &str,
+                      point: Vector3<f64>|
+         -> Result<MarkerId, VehicleError> {
+            Ok(builder.add_marker_at(body, name, point, identity)?)
+        };
+
+        // Traction controller: soft x spring–damper from the moving frame to the car body.
+        let cg = Vector3::from(vehicle.car_body.cg_m);
+        let holder_ground = marker(&mut builder, BodyId::GROUND, "traction_control.ground", cg)?;
+        let holder_car = marker(&mut builder, car_body, "traction_control.car_body", cg)?;
+        let tc = &vehicle.traction_control;
+        let holder = builder.add_bushing(
+            "traction_control",
+            holder_ground,
+            holder_car,
+            CoreBushing::linear(
+                [tc.stiffness_n_per_m, 0.0, 0.0],
+                [tc.damping_n_s_per_m, 0.0, 0.0],
+                [0.0; 3],
+                [0.0; 3],
+            ),
+        )?;
+        let mut car_body_elements = vec![(holder, 1.0)];
+
+        // Air-spring static loads by the lever rule from the CG of car body + bolsters.
+        let g = STANDARD_GRAVITY_M_PER_S2;
+        let hung_mass = vehicle.car_body.mass_kg + 2.0 * layout.bolster.mass_kg;
+        let hung_cg_x = vehicle.car_body.mass_kg * vehicle.car_body.cg_m[0] / hung_mass;
+        let hung_cg_y = (vehicle.car_body.mass_kg * vehicle.car_body.cg_m[1]
+            + 2.0 * layout.bolster.mass_kg * layout.bolster.cg_m[1])
+            / hung_mass;
+        let half_distance = 0.5 * layout.centre_distance_m;
+
+        let mut pending: Vec<PendingTyre> = Vec::new();
+        let mut gearbox_sets = Vec::new();
+        let mut air_springs = Vec::new();
+        let mut spin_initial = Vec::new();
+        for bogie in BogiePosition::ALL {
+            let b = bogie.name();
+            let suspension = vehicle.suspension(bogie);
+            let xb = match bogie {
+                BogiePosition::Front => half_distance,
+                BogiePosition::Rear => -half_distance,
+            };
+            let frame = add_body(&mut builder, format!("{b}.frame"), &layout.frame, xb)?;
+            let bolster = add_body(&mut builder, format!("{b}.bolster"), &layout.bolster, xb)?;
+            // Suspension beams, pins and air springs.
+            let bogie_share = 0.5 + hung_cg_x / layout.centre_distance_m * bogie_sign(bogie);
+            for side in [Side::Left, Side::Right] {
+                let s = side.name();
+                let params = match side {
+                    Side::Left => layout.suspension_beam.clone(),
+                    Side::Right => layout.suspension_beam.mirrored_y(),
+                };
+                let beam = add_body(&mut builder, format!("{b}.beam.{s}"), &params, xb)?;
+                let pin = Vector3::new(xb, 0.0, geometry.pendulum_pin_z_m);
+                let i = marker(&mut builder, frame, &format!("{b}.pin.{s}.frame"), pin)?;
+                let j = marker(&mut builder, beam, &format!("{b}.pin.{s}.beam"), pin)?;
+                builder.add_bushing(
+                    &format!("{b}.pin.{s}"),
+                    i,
+                    j,
+                    core_bushing(&suspension.pendulum_pin),
+                )?;
+                let spring_point = Vector3::new(
+                    xb,
+                    side.sign() * geometry.air_spring_y_m,
+                    geometry.air_spring_z_m,
+                );
+                let i =
+                    marker(&mut builder, beam, &format!("{b}.air_spring.{s}.beam"), spring_point)?;
+                let j = marker(
+                    &mut builder,
+                    bolster,
+                    &format!("{b}.air_spring.{s}.bolster"),
+                    spring_point,
+                )?;
+                let side_share = 0.5 + side.sign() * hung_cg_y / (2.0 * geometry.air_spring_y_m);
+                let preload_n = hung_mass * g * bogie_share * side_share;
+                let a = &suspension.air_spring;
+                let id = builder.add_air_spring(
+                    &format!("{b}.air_spring.{s}"),
+                    i,
+                    j,
+                    CoreAirSpring {
+                        stiffness_n_per_m: [a.kx_n_per_m, a.ky_n_per_m, a.kz_n_per_m]
+                            .map(Characteristic::Linear),
+                        damping_n_s_per_m: [a.cx_n_s_per_m, a.cy_n_s_per_m, a.cz_n_s_per_m],
+                        rotational_stiffness_nm_per_rad: [0.0; 3],
+                        preload_force_n: Vector3::new(0.0, 0.0, preload_n),
+                    },
+                )?;
+                air_springs.push(ComponentInfo {
+                    name: format!("{b}.air_spring.{s}"),
+                    elements: vec![id],
+                });
+            }
+            // Bolster to car body: centre mount and two traction rods.
+            let mount = Vector3::new(xb, 0.0, geometry.bolster_mount_z_m);
+            let i = marker(&mut builder, bolster, &format!("{b}.mount.bolster"), mount)?;
+            let j = marker(&mut builder, car_body, &format!("{b}.mount.car_body"), mount)?;
+            let id = builder.add_bushing(
+                &format!("{b}.bolster_mount"),
+                i,
+                j,
+                core_bushing(&suspension.bolster_mount),
+            )?;
+            car_body_elements.push((id, 1.0));
+            for side in [Side::Left, Side::Right] {
+                let s = side.name();
+                let y = side.sign() * geometry.traction_rod_y_m;
+                let half_length = 0.5 * geometry.traction_rod_length_m;
+                let end_bolster = Vector3::new(xb + half_length, y, geometry.traction_rod_z_m);
+                let end_car = Vector3::new(xb - half_length, y, geometry.traction_rod_z_m);
+                let i =
+                    marker(&mut builder, bolster, &format!("{b}.rod.{s}.bolster"), end_bolster)?;
+                let j = marker(&mut builder, car_body, &format!("{b}.rod.{s}.car_body"), end_car)?;
+                let id = builder.add_traction_rod(
+                    &format!("{b}.traction_rod.{s}"),
+                    i,
+                    j,
+                    TractionRodParams {
+                        axial_stiffness_n_per_m: Characteristic::Linear(
+                            suspension.traction_rod.k_n_per_m,
+                        ),
+                        axial_damping_n_s_per_m: suspension.traction_rod.c_n_s_per_m,
+                        free_length_m: None,
+                    },
+                )?;
+                car_body_elements.push((id, 1.0));
+            }
+            // Gearboxes, their bushings and driving wheels.
+            for end in [BogieEnd::Leading, BogieEnd::Trailing] {
+                let e = end.name();
+                let params = match end {
+                    BogieEnd::Leading => layout.gearbox.clone(),
+                    BogieEnd::Trailing => layout.gearbox.mirrored_x(),
+                };
+                let gearbox = add_body(&mut builder, format!("{b}.gearbox.{e}"), &params, xb)?;
+                let axle_x = xb + params.cg_m[0];
+                let axle_z = params.cg_m[2];
+                let mut set = Vec::new();
+                for side in [Side::Left, Side::Right] {
+                    let s = side.name();
+                    let point =
+                        Vector3::new(axle_x, side.sign() * geometry.gearbox_bushing_y_m, axle_z);
+                    let i = marker(
+                        &mut builder,
+                        frame,
+                        &format!("{b}.gearbox.{e}.bushing.{s}.frame"),
+                        point,
+                    )?;
+                    let j = marker(
+                        &mut builder,
+                        gearbox,
+                        &format!("{b}.gearbox.{e}.bushing.{s}.gearbox"),
+                        point,
+                    )?;
+                    set.push(builder.add_bushing(
+                        &format!("{b}.gearbox.{e}.bushing.{s}"),
+                        i,
+                        j,
+                        core_bushing(&suspension.gearbox_bushing),
+                    )?);
+                    let centre =
+                        Vector3::new(axle_x, side.sign() * geometry.driving_wheel_y_m, axle_z);
+                    let name = format!("{b}.driving.{e}_{s}");
+                    let wheel = marker(&mut builder, gearbox, &name, centre)?;
+                    let surface = match side {
+                        Side::Left => ContactSurface::LeftRunning,
+                        Side::Right => ContactSurface::RightRunning,
+                    };
+                    let tyre = &suspension.driving_wheel;
+                    pending.push(PendingTyre {
+                        info: TyreInfo {
+                            name,
+                            kind: WheelKind::Driving,
+                            bogie,
+                            end,
+                            side,
+                            radius_m: tyre.radius_m,
+                            width_m: tyre.width_m,
+                            element: holder,
+                        },
+                        wheel,
+                        surface,
+                        axle_body: Vector3::y(),
+                        axial_slip_force: true,
+                        spin_inertia_kg_m2: tyre.spin_inertia_kg_m2,
+                    });
+                    // Free rolling on the loaded radius R − δ = axle height.
+                    spin_initial.push(run.speed_m_per_s / axle_z);
+                }
+                gearbox_sets
+                    .push(ComponentInfo { name: format!("{b}.gearbox.{e}"), elements: set });
+            }
+            // Guide and stable wheels on the frame, preloaded against the walls.
+            for (kind, tyre, x, z) in [
+                (
+                    WheelKind::Guide,
+                    &suspension.guide_wheel,
+                    geometry.guide_wheel_x_m,
+                    geometry.guide_wheel_z_m,
+                ),
+                (
+                    WheelKind::Stable,
+                    &suspension.stable_wheel,
+                    geometry.stable_wheel_x_m,
+                    geometry.stable_wheel_z_m,
+                ),
+            ] {
+                let deflection = tyre.nominal_side_deflection_m().unwrap_or(0.0);
+                let centre_y = vehicle.guideway.wall_half_width_m - tyre.radius_m + deflection;
+                for end in [BogieEnd::Leading, BogieEnd::Trailing] {
+                    for side in [Side::Left, Side::Right] {
+                        let name = format!("{b}.{}.{}_{}", kind.name(), end.name(), side.name());
+                        let centre = Vector3::new(xb + end.sign() * x, side.sign() * centre_y, z);
+                        let wheel = marker(&mut builder, frame, &name, centre)?;
+                        let (surface, axle) = match side {
+                            Side::Left => (ContactSurface::LeftWall, Vector3::z()),
+                            Side::Right => (ContactSurface::RightWall, -Vector3::z()),
+                        };
+                        pending.push(PendingTyre {
+                            info: TyreInfo {
+                                name,
+                                kind,
+                                bogie,
+                                end,
+                                side,
+                                radius_m: tyre.radius_m,
+                                width_m: tyre.width_m,
+                                element: holder,
+                            },
+                            wheel,
+                            surface,
+                            axle_body: axle,
+                            axial_slip_force: run.guide_slip_forces,
+                            spin_inertia_kg_m2: tyre.spin_inertia_kg_m2,
+                        });
+                        spin_initial.push(run.speed_m_per_s / (tyre.radius_m - deflection));
+                    }
+                }
+            }
+        }
+        let spins = builder.add_extra_states(&spin_initial);
+        let mut tyres = Vec::with_capacity(pending.len());
+        let mut bogie_tyres: [Vec<usize>; 2] = [Vec::new(), Vec::new()];
+        for (k, tyre) in pending.into_iter().enumerate() {
+            let mut info = tyre.info;
+            let nominal = nominal_loads.map(|loads| loads[k]);
+            let spec = TyreContactSpec {
+                ground,
+                wheel: tyre.wheel,
+                surface: tyre.surface,
+                axle_body: tyre.axle_body,
+                tyre: core_tyre(
+                    &info,
+                    tyre_params_of(vehicle, &info),
+                    run.lateral_law,
+                    run.cornering_stiffness,
+                    nominal,
+                )?,
+                spin_state: spins.index(k),
+                spin_inertia_kg_m2: tyre.spin_inertia_kg_m2,
+                speed_m_per_s: run.speed_m_per_s,
+                wall_half_width_m: vehicle.guideway.wall_half_width_m,
+                axial_slip_force: tyre.axial_slip_force,
+                guideway: guideway.clone(),
+            };
+            info.element = builder.add_user_element(&info.name, TyreContact::new(spec))?;
+            let bogie_idx = match info.bogie {
+                BogiePosition::Front => 0,
+                BogiePosition::Rear => 1,
+            };
+            if info.kind == WheelKind::Driving {
+                bogie_tyres[bogie_idx].push(k);
+            }
+            tyres.push(info);
+        }
+        let mbs = builder.build()?;
+        let sensors = &vehicle.sensors;
+        let sensors_body_m = [sensors.front_m, sensors.centre_m, sensors.rear_m]
+            .map(|p| Vector3::from(p) - Vector3::from(vehicle.car_body.cg_m));
+        let system = VehicleSystem {
+            mbs,
+            car_body,
+            reference_lateral_m: vehicle.car_body.cg_m[1],
+            max_roll_rad: run.max_car_body_roll_rad,
+            max_lateral_m: run.max_car_body_lateral_m,
+            bogie_tyres,
+        };
+        Ok(VehicleModel {
+            system,
+            description: description.clone(),
+            guideway,
+            tyres,
+            bodies,
+            gearbox_sets,
+            air_springs,
+            car_body,
+            car_body_elements,
+            sensors_body_m,
+        })
+    }
+
+    /// The description the model was built from.
+    pub fn description(&self) -> &VehicleDescription {
+        &self.description
+    }
+
+    /// The ODE (multibody system with the vehicle's divergence checks).
+    pub fn system(&self) -> &VehicleSystem {
+        &self.system
+    }
+
+    /// Mutable access to the ODE (integrators need `&mut`).
+    pub fn system_mut(&mut self) -> &mut VehicleSystem {
+        &mut self.system
+    }
+
+    /// The guideway the model runs on.
+    pub fn guideway(&self) -> &Guideway {
+        &self.guideway
+    }
+
+    /// The 24 tyres, in the order of every per-tyre output: per bogie (front, rear) the 4
+    /// driving wheels, the 4 guide wheels, then the 4 stable wheels.
+    pub fn tyres(&self) -> &[TyreInfo] {
+        &self.tyres
+    }
+
+    /// The 13 bodies, in order of addition (car body first).
+    pub fn bodies(&self) -> &[BodyInfo] {
+        &self.bodies
+    }
+
+    /// The 4 gearbox bushing sets.
+    pub fn gearbox_sets(&self) -> &[ComponentInfo] {
+        &self.gearbox_sets
+    }
+
+    /// The 4 air springs.
+    pub fn air_springs(&self) -> &[ComponentInfo] {
+        &self.air_springs
+    }
+
+    /// The car body's id.
+    pub fn car_body(&self) -> BodyId {
+        self.car_body
+    }
+
+    /// The contact state of tyre `k` (index into [`VehicleModel::tyres`]) in state `y`.
+    pub fn tyre_state(&self, k: usize, time_s: f64, y: &[f64]) -> ContactState {
+        let mbs = &self.system.mbs;
+        let contact = &mbs.user_elements()[k];
+        let wheel = mbs.marker_kinematics(y, contact.wheel_marker());
+        let spin = y[mbs.extra_state_offset() + contact.spin_state()];
+        contact.state(time_s, &wheel, spin)
+    }
+}
+
+fn bogie_sign(bogie: BogiePosition) -> f64 {
+    match bogie {
+        BogiePosition::Front => 1.0,
+        BogiePosition::Rear => -1.0,
+    }
+}
+
+fn core_bushing(p: &BushingParams) -> CoreBushing {
+    CoreBushing::linear(
+        [p.kx_n_per_m, p.ky_n_per_m, p.kz_n_per_m],
+        [p.cx_n_s_per_m, p.cy_n_s_per_m, p.cz_n_s_per_m],
+        [p.k_roll_n_m_per_rad, p.k_pitch_n_m_per_rad, p.k_yaw_n_m_per_rad],
+        [p.c_roll_n_m_s_per_rad, p.c_pitch_n_m_s_per_rad, p.c_yaw_n_m_s_per_rad],
+    )
+}
+
+fn tyre_params_of<'a>(
+    vehicle: &'a crate::vehicle::VehicleParams,
+    info: &TyreInfo,
+) -> &'a TyreParams {
+    let suspension = vehicle.suspension(info.bogie);
+    match info.kind {
+        WheelKind::Driving => &suspension.driving_wheel,
+        WheelKind::Guide => &suspension.guide_wheel,
+        WheelKind::Stable => &suspension.stable_wheel,
+    }
+}
+
+fn core_tyre(
+    info: &TyreInfo,
+    p: &TyreParams,
+    lateral_law: LateralLawChoice,
+    cornering: CorneringStiffnessChoice,
+    nominal_load_n: Option<f64>,
+) -> Result<monorail_tyre::Tyre, VehicleError> {
+    let cornering_stiffness_law = match (cornering, nominal_load_n) {
+        (CorneringStiffnessChoice::LoadProportional, Some(nominal_load_n)) => {
+            monorail_tyre::CorneringStiffnessLaw::LoadProportional { nominal_load_n }
+        }
+        _ => monorail_tyre::CorneringStiffnessLaw::Constant,
+    };
+    let params = monorail_tyre::TyreParams {
+        radial_stiffness_n_per_m: p.kr_n_per_m,
+        radial_damping_n_s_per_m: p.cr_n_s_per_m,
+        longitudinal_slip_stiffness_n: p.c_slip_n,
+        cornering_stiffness_n_per_rad: p.c_alpha_n_per_rad,
+        static_friction: p.mu_static,
+        dynamic_friction: p.mu_dynamic,
+        radius_m: p.radius_m,
+        width_m: p.width_m,
+        low_speed_guard_m_per_s: monorail_tyre::DEFAULT_LOW_SPEED_GUARD_M_PER_S,
+        lateral_law: match lateral_law {
+            LateralLawChoice::Fiala => monorail_tyre::LateralLaw::Fiala,
+            LateralLawChoice::Paper => monorail_tyre::LateralLaw::Paper,
+        },
+        cornering_stiffness_law,
+        combined_slip: monorail_tyre::CombinedSlip::Independent,
+    };
+    monorail_tyre::Tyre::new(params)
+        .map_err(|source| VehicleError::Tyre { tyre: info.name.clone(), source })
+}
+
+/// A tyre waiting for its contact element (built once the spin states exist).
+struct PendingTyre {
+    info: TyreInfo,
+    wheel: MarkerId,
+    surface: ContactSurface,
+    axle_body: Vector3<f64>,
+    axial_slip_force: bool,
+    spin_inertia_kg_m2: f64,
+}

@@ -1,0 +1,492 @@
+//! Running a case: constant speed on straight track from static equilibrium, with a transient
+//! that is simulated but not recorded and fixed-rate output as a struct of arrays.
+//!
+//! Every output instant evaluates all force elements once
+//! ([`crate::MultibodySystem::element_wrenches_into`]); the car body's acceleration follows from
+//! the loads on it by Newton–Euler, the gearbox-set and air-spring forces from their wrenches,
+//! and the tyre quantities are what that same evaluation of each tyre contact computed
+//! ([`crate::vehicle::TyreContact::last_sample`]).
+//!
+//! # Accelerations
+//! Two readings per sensor point P (car-body floor; r from the car-body centre of gravity):
+//! - `lateral_m_per_s2`, `vertical_m_per_s2`: what an accelerometer fixed to the floor reads —
+//!   the specific force a_P − g in **car-body axes**, minus its static value. This is the input
+//!   of the Sperling index (GB/T 5599 measures with floor accelerometers). On a pendulum car
+//!   it differs markedly from the kinematic acceleration: a body swinging like a pendulum feels
+//!   the tilt of gravity as well as its sway.
+//! - `kinematic_lateral_m_per_s2`, `kinematic_vertical_m_per_s2`: a_P in **track axes**
+//!   (a_P = a + α × r + ω × (ω × r)), without gravity.
+
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+
+use crate::vehicle::equilibrium::Equilibrium;
+use crate::vehicle::error::VehicleError;
+use crate::vehicle::model::{VehicleModel, VehicleSystem};
+use crate::vehicle::params::{IntegratorChoice, VehicleDescription};
+use crate::{
+    BodyId, DynamicsError, ElementId, IntegrateConfig, OdeSystem, Rk4, Rk4Config, Sink, Wrench,
+    integrate,
+};
+
+/// Names of the three sensor points, in output order.
+pub const SENSOR_NAMES: [&str; 3] = ["front", "centre", "rear"];
+
+/// Accelerations at one car-body floor point (see the module docs for the two readings).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SensorSeries {
+    /// `"front"`, `"centre"` or `"rear"`.
+    pub name: &'static str,
+    /// Floor accelerometer, lateral (car-body y), static value removed, m/s².
+    pub lateral_m_per_s2: Vec<f64>,
+    /// Floor accelerometer, vertical (car-body z), static value removed, m/s².
+    pub vertical_m_per_s2: Vec<f64>,
+    /// Kinematic acceleration along track y, m/s².
+    pub kinematic_lateral_m_per_s2: Vec<f64>,
+    /// Kinematic acceleration along track z, m/s².
+    pub kinematic_vertical_m_per_s2: Vec<f64>,
+}
+
+/// One tyre's record: what wear (Eqs. 25–26) and noise (Eqs. 28–32) need.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct TyreSeries {
+    /// The tyre's name (see [`crate::vehicle::TyreInfo`]).
+    pub name: String,
+    /// Unloaded radius R, m.
+    pub radius_m: f64,
+    /// Tread width H, m.
+    pub width_m: f64,
+    /// Radial force at static equilibrium, N.
+    pub static_radial_force_n: f64,
+    /// Radial deflection δ, m (≤ 0 out of contact).
+    pub deflection_m: Vec<f64>,
+    /// Radial force F_r (Eq. 8), N.
+    pub radial_force_n: Vec<f64>,
+    /// Rolling-direction force F_x (Eq. 9), N.
+    pub rolling_force_n: Vec<f64>,
+    /// Axial force F_y (Eq. 14; vertical for guide and stable wheels), N.
+    pub axial_force_n: Vec<f64>,
+    /// Longitudinal slip s_x.
+    pub sx: Vec<f64>,
+    /// Sideslip s_y = tan α.
+    pub sy: Vec<f64>,
+}
+
+/// An elastic component's resultant force (ground axes): on the gearbox from its two bushings,
+/// or on the bolster from an air spring.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ComponentSeries {
+    /// The component's name.
+    pub name: String,
+    /// The force at static equilibrium, N (subtract for the dynamic part, METHOD §4.3).
+    pub static_force_n: [f64; 3],
+    /// Force along x, N.
+    pub force_x_n: Vec<f64>,
+    /// Force along y, N.
+    pub force_y_n: Vec<f64>,
+    /// Force along z, N.
+    pub force_z_n: Vec<f64>,
+}
+
+/// A body's displacement from its equilibrium pose (track axes).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct BodySeries {
+    /// The body's name.
+    pub name: String,
+    /// Displacement along x, m.
+    pub x_m: Vec<f64>,
+    /// Displacement along y, m.
+    pub y_m: Vec<f64>,
+    /// Displacement along z, m.
+    pub z_m: Vec<f64>,
+    /// Rotation about x (roll), rad (rotation vector of the rotation from equilibrium).
+    pub roll_rad: Vec<f64>,
+    /// Rotation about y (pitch), rad.
+    pub pitch_rad: Vec<f64>,
+    /// Rotation about z (yaw), rad.
+    pub yaw_rad: Vec<f64>,
+}
+
+/// Work counters of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RunStats {
+    /// Integration steps.
+    pub steps: u64,
+    /// Right-hand-side evaluations of the integrator.
+    pub rhs_evals: u64,
+    /// Output instants recorded.
+    pub samples: usize,
+}
+
+/// The record of one run (struct of arrays; every series has one value per sample time).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunOutput {
+    /// Output rate, Hz.
+    pub output_rate_hz: f64,
+    /// Sample times, s (from the end of the transient).
+    pub time_s: Vec<f64>,
+    /// The three floor sensors: front, centre, rear.
+    pub sensors: Vec<SensorSeries>,
+    /// The 24 tyres, in [`VehicleModel::tyres`] order.
+    pub tyres: Vec<TyreSeries>,
+    /// The 4 gearbox bushing sets (Eq. 36's elastic components).
+    pub gearbox_sets: Vec<ComponentSeries>,
+    /// The 4 air springs.
+    pub air_springs: Vec<ComponentSeries>,
+    /// The 13 bodies, in [`VehicleModel::bodies`] order.
+    pub bodies: Vec<BodySeries>,
+    /// The static equilibrium the run started from.
+    pub equilibrium: Equilibrium,
+    /// Work counters.
+    pub stats: RunStats,
+}
+
+impl RunOutput {
+    /// Heap memory held by the series, bytes.
+    pub fn heap_bytes(&self) -> usize {
+        let f = std::mem::size_of::<f64>();
+        let mut n = self.time_s.capacity();
+        for s in &self.sensors {
+            n += s.lateral_m_per_s2.capacity()
+                + s.vertical_m_per_s2.capacity()
+                + s.kinematic_lateral_m_per_s2.capacity()
+                + s.kinematic_vertical_m_per_s2.capacity();
+        }
+        for t in &self.tyres {
+            n += t.deflection_m.capacity()
+                + t.radial_force_n.capacity()
+                + t.rolling_force_n.capacity()
+                + t.axial_force_n.capacity()
+                + t.sx.capacity()
+                + t.sy.capacity();
+        }
+        for c in self.gearbox_sets.iter().chain(&self.air_springs) {
+            n += c.force_x_n.capacity() + c.force_y_n.capacity() + c.force_z_n.capacity();
+        }
+        for b in &self.bodies {
+            n += b.x_m.capacity()
+                + b.y_m.capacity()
+                + b.z_m.capacity()
+                + b.roll_rad.capacity()
+                + b.pitch_rad.capacity()
+                + b.yaw_rad.capacity();
+        }
+        n * f + self.equilibrium.state.capacity() * f
+    }
+}
+
+/// Runs the case of `description`: builds the model and guideway, settles it and simulates.
+pub fn run_case(description: &VehicleDescription) -> Result<RunOutput, VehicleError> {
+    VehicleModel::new(description)?.run()
+}
+
+impl VehicleModel {
+    /// Solves the static equilibrium and, for the load-proportional cornering stiffness,
+    /// rebuilds the tyres with their static loads as nominal loads (which leaves the
+    /// equilibrium unchanged: slips are zero there).
+    pub fn settle(&mut self) -> Result<Equilibrium, VehicleError> {
+        let equilibrium = self.equilibrium()?;
+        if self.description.run.cornering_stiffness
+            == crate::vehicle::CorneringStiffnessChoice::LoadProportional
+        {
+            let loads: Vec<f64> = (0..self.tyres.len())
+                .map(|k| self.tyre_state(k, 0.0, &equilibrium.state).forces.radial_force_n)
+                .collect();
+            let mut rebuilt = self.with_nominal_loads(&loads)?;
+            rebuilt.system.set_reference(&equilibrium.state);
+            *self = rebuilt;
+        }
+        Ok(equilibrium)
+    }
+
+    /// Runs the description's case from static equilibrium (see [`VehicleModel::settle`]).
+    pub fn run(&mut self) -> Result<RunOutput, VehicleError> {
+        let equilibrium = self.settle()?;
+        let y0 = equilibrium.state.clone();
+        let run = &self.description.run;
+        let (duration_s, transient_s) = (run.duration_s, run.transient_s);
+        self.simulate(&equilibrium, &y0, duration_s, transient_s)
+    }
+
+    /// Integrates from state `y0` at t = 0 to `duration_s`, recording from `transient_s` on;
+    /// `equilibrium` is the reference for displacements and static values.
+    pub fn simulate(
+        &mut self,
+        equilibrium: &Equilibrium,
+        y0: &[f64],
+        duration_s: f64,
+        transient_s: f64,
+    ) -> Result<RunOutput, VehicleError> {
+        let run = self.description.run.clone();
+        let mut recorder =
+            Recorder::new(self, equilibrium, duration_s, transient_s, run.output_rate_hz);
+        let config = IntegrateConfig {
+            t_start_s: 0.0,
+            t_end_s: duration_s,
+            output_interval_s: 1.0 / run.output_rate_hz,
+            wall_clock_budget: None,
+            max_steps: None,
+        };
+        let report = match run.integrator {
+            IntegratorChoice::Rk4 => {
+                let n = self.system.n_states();
+                let mut rk4 = Rk4::new(n, &Rk4Config { step_s: run.step_s })?;
+                integrate(&mut self.system, &mut rk4, y0, &config, &mut recorder)
+            }
+        };
+        let report = report.map_err(diverged)?;
+        let samples = recorder.time_s.len();
+        Ok(recorder.finish(
+            equilibrium.clone(),
+            RunStats { steps: report.stats.steps, rhs_evals: report.stats.rhs_evals, samples },
+        ))
+    }
+}
+
+/// Maps the integration driver's divergence errors to [`VehicleError::Diverged`].
+fn diverged(err: DynamicsError) -> VehicleError {
+    match err {
+        DynamicsError::StateLimitExceeded { time_s, quantity, value, limit } => {
+            VehicleError::Diverged {
+                time_s,
+                cause: format!("{quantity} = {value:.6} beyond the limit {limit}"),
+            }
+        }
+        DynamicsError::NonFiniteState { time_s, state_idx } => VehicleError::Diverged {
+            time_s,
+            cause: format!("the state became non-finite (state index {state_idx})"),
+        },
+        other => VehicleError::Dynamics(other),
+    }
+}
+
+/// Static and geometric data the recorder needs at every output instant.
+struct Recorder {
+    transient_s: f64,
+    car_body: BodyId,
+    car_body_elements: Vec<(ElementId, f64)>,
+    car_mass_kg: f64,
+    car_inertia: Matrix3<f64>,
+    car_inverse_inertia: Matrix3<f64>,
+    gravity: Vector3<f64>,
+    sensors_body_m: [Vector3<f64>; 3],
+    static_reading_body: [Vector3<f64>; 3],
+    body_ids: Vec<BodyId>,
+    body_reference: Vec<(Vector3<f64>, UnitQuaternion<f64>)>,
+    gearbox_elements: Vec<Vec<ElementId>>,
+    air_spring_elements: Vec<ElementId>,
+    wrenches: Vec<Wrench>,
+    time_s: Vec<f64>,
+    sensors: Vec<SensorSeries>,
+    tyres: Vec<TyreSeries>,
+    gearbox_sets: Vec<ComponentSeries>,
+    air_springs: Vec<ComponentSeries>,
+    bodies: Vec<BodySeries>,
+    output_rate_hz: f64,
+}
+
+impl Recorder {
+    fn new(
+        model: &VehicleModel,
+        equilibrium: &Equilibrium,
+        duration_s: f64,
+        transient_s: f64,
+        output_rate_hz: f64,
+    ) -> Recorder {
+        let mbs = model.system.multibody();
+        let y_eq = &equilibrium.state;
+        let capacity =
+            ((duration_s - transient_s) * output_rate_hz * (1.0 + 1e-9)).floor() as usize + 1;
+        let series = || Vec::with_capacity(capacity);
+        let car_inertia = mbs.body_inertia_kg_m2(model.car_body);
+        let car_inverse_inertia =
+            car_inertia.try_inverse().expect("invariant: a validated inertia tensor is invertible");
+        let gravity = mbs.gravity_m_per_s2();
+        let (_, q_eq) = mbs.body_pose(y_eq, model.car_body);
+        let static_reading = q_eq.inverse() * (-gravity);
+        let mut wrenches = vec![Wrench::ZERO; mbs.n_elements()];
+        let mut sys = model.system.clone();
+        sys.multibody_mut()
+            .element_wrenches_into(0.0, y_eq, &mut wrenches)
+            .expect("invariant: buffers sized from the system");
+        let component = |name: &str, elements: &[ElementId]| {
+            let force: Vector3<f64> = elements.iter().map(|e| wrenches[e.index()].force_n).sum();
+            ComponentSeries {
+                name: name.to_owned(),
+                static_force_n: [force.x, force.y, force.z],
+                force_x_n: series(),
+                force_y_n: series(),
+                force_z_n: series(),
+            }
+        };
+        let gearbox_sets =
+            model.gearbox_sets.iter().map(|c| component(&c.name, &c.elements)).collect();
+        let air_springs =
+            model.air_springs.iter().map(|c| component(&c.name, &c.elements)).collect();
+        let tyres = model
+            .tyres
+            .iter()
+            .enumerate()
+            .map(|(k, info)| TyreSeries {
+                name: info.name.clone(),
+                radius_m: info.radius_m,
+                width_m: info.width_m,
+                static_radial_force_n: model.tyre_state(k, 0.0, y_eq).forces.radial_force_n,
+                deflection_m: series(),
+                radial_force_n: series(),
+                rolling_force_n: series(),
+                axial_force_n: series(),
+                sx: series(),
+                sy: series(),
+            })
+            .collect();
+        let bodies = model
+            .bodies
+            .iter()
+            .map(|b| BodySeries {
+                name: b.name.clone(),
+                x_m: series(),
+                y_m: series(),
+                z_m: series(),
+                roll_rad: series(),
+                pitch_rad: series(),
+                yaw_rad: series(),
+            })
+            .collect();
+        let sensors = SENSOR_NAMES
+            .iter()
+            .map(|name| SensorSeries {
+                name,
+                lateral_m_per_s2: series(),
+                vertical_m_per_s2: series(),
+                kinematic_lateral_m_per_s2: series(),
+                kinematic_vertical_m_per_s2: series(),
+            })
+            .collect();
+        Recorder {
+            transient_s,
+            car_body: model.car_body,
+            car_body_elements: model.car_body_elements.clone(),
+            car_mass_kg: mbs.body_mass_kg(model.car_body),
+            car_inertia,
+            car_inverse_inertia,
+            gravity,
+            sensors_body_m: model.sensors_body_m,
+            static_reading_body: [static_reading; 3],
+            body_ids: model.bodies.iter().map(|b| b.id).collect(),
+            body_reference: model.bodies.iter().map(|b| mbs.body_pose(y_eq, b.id)).collect(),
+            gearbox_elements: model.gearbox_sets.iter().map(|c| c.elements.clone()).collect(),
+            air_spring_elements: model.air_springs.iter().map(|c| c.elements[0]).collect(),
+            wrenches,
+            time_s: series(),
+            sensors,
+            tyres,
+            gearbox_sets,
+            air_springs,
+            bodies,
+            output_rate_hz,
+        }
+    }
+
+    fn finish(self, equilibrium: Equilibrium, stats: RunStats) -> RunOutput {
+        RunOutput {
+            output_rate_hz: self.output_rate_hz,
+            time_s: self.time_s,
+            sensors: self.sensors,
+            tyres: self.tyres,
+            gearbox_sets: self.gearbox_sets,
+            air_springs: self.air_springs,
+            bodies: self.bodies,
+            equilibrium,
+            stats,
+        }
+    }
+}
+
+impl Sink<VehicleSystem> for Recorder {
+    fn record(&mut self, sys: &mut VehicleSystem, time_s: f64, y: &[f64]) {
+        // Output times are t0 + k·Δt exactly; allow for round-off at the transient's end.
+        if time_s < self.transient_s - 1e-9 {
+            return;
+        }
+        let mbs = sys.multibody_mut();
+        mbs.element_wrenches_into(time_s, y, &mut self.wrenches)
+            .expect("invariant: buffers sized from the system");
+        let mbs = sys.multibody();
+        self.time_s.push(time_s);
+
+        // Car body: Newton–Euler from the loads on it.
+        let (position, orientation) = mbs.body_pose(y, self.car_body);
+        let (_, omega_body) = mbs.body_velocity(y, self.car_body);
+        let mut force = self.car_mass_kg * self.gravity;
+        let mut moment = Vector3::zeros();
+        for &(element, _) in &self.car_body_elements {
+            let [body_i, body_j] = mbs.element_bodies(element);
+            let wrench = &self.wrenches[element.index()];
+            let sign = if body_j == self.car_body {
+                1.0
+            } else if body_i == self.car_body {
+                -1.0
+            } else {
+                0.0
+            };
+            force += sign * wrench.force_n;
+            moment += sign * wrench.moment_about(&position);
+        }
+        let acceleration = force / self.car_mass_kg;
+        let rotation = orientation.to_rotation_matrix().into_inner();
+        let torque_body = rotation.tr_mul(&moment);
+        let alpha_body = self.car_inverse_inertia
+            * (torque_body - omega_body.cross(&(self.car_inertia * omega_body)));
+        let alpha = rotation * alpha_body;
+        let omega = rotation * omega_body;
+        for (k, sensor) in self.sensors.iter_mut().enumerate() {
+            let r = rotation * self.sensors_body_m[k];
+            let a_point = acceleration + alpha.cross(&r) + omega.cross(&omega.cross(&r));
+            let reading = rotation.tr_mul(&(a_point - self.gravity)) - self.static_reading_body[k];
+            sensor.lateral_m_per_s2.push(reading.y);
+            sensor.vertical_m_per_s2.push(reading.z);
+            sensor.kinematic_lateral_m_per_s2.push(a_point.y);
+            sensor.kinematic_vertical_m_per_s2.push(a_point.z);
+        }
+
+        // Tyres: the samples the element evaluation above just left.
+        for (series, contact) in self.tyres.iter_mut().zip(mbs.user_elements()) {
+            let sample = contact.last_sample();
+            series.deflection_m.push(sample.deflection_m);
+            series.radial_force_n.push(sample.radial_force_n);
+            series.rolling_force_n.push(sample.rolling_force_n);
+            series.axial_force_n.push(sample.axial_force_n);
+            series.sx.push(sample.sx);
+            series.sy.push(sample.sy);
+        }
+
+        // Elastic components.
+        for (series, elements) in self.gearbox_sets.iter_mut().zip(&self.gearbox_elements) {
+            let f: Vector3<f64> = elements.iter().map(|e| self.wrenches[e.index()].force_n).sum();
+            series.force_x_n.push(f.x);
+            series.force_y_n.push(f.y);
+            series.force_z_n.push(f.z);
+        }
+        for (series, element) in self.air_springs.iter_mut().zip(&self.air_spring_elements) {
+            let f = self.wrenches[element.index()].force_n;
+            series.force_x_n.push(f.x);
+            series.force_y_n.push(f.y);
+            series.force_z_n.push(f.z);
+        }
+
+        // Bodies.
+        for ((series, &id), (p_ref, q_ref)) in
+            self.bodies.iter_mut().zip(&self.body_ids).zip(&self.body_reference)
+        {
+            let (p, q) = mbs.body_pose(y, id);
+            let d = p - p_ref;
+            let rot = (q * q_ref.inverse()).scaled_axis();
+            series.x_m.push(d.x);
+            series.y_m.push(d.y);
+            series.z_m.push(d.z);
+            series.roll_rad.push(rot.x);
+            series.pitch_rad.push(rot.y);
+            series.yaw_rad.push(rot.z);
+        }
+    }
+}
