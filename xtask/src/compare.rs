@@ -282,8 +282,8 @@ pub(crate) fn run(args: CompareArgs) -> anyhow::Result<()> {
         ),
         summarise(
             "ga",
-            "N = 100, binary tournament, SBX eta 15 p 0.9, polynomial mutation eta 20 p 1/D, \
-             2 elites; budget = mssa-default's evaluations",
+            "N = 100, (mu + lambda) survival, binary tournament, SBX eta 15 p 0.9, polynomial \
+             mutation eta 20 p 1/D (pymoo's defaults); budget = mssa-default's evaluations",
             ga,
             &args.targets,
         ),

@@ -38,9 +38,9 @@ fn mssa_config(parallelism: Parallelism) -> MssaConfig {
 }
 
 fn ga_config() -> GaConfig {
-    // 100 + 448 × 98 = 44 004 evaluations, comparable with the MSSA runs.
+    // 100 + 439 × 100 = 44 000 evaluations, comparable with the MSSA runs.
     let mut config = GaConfig::standard(1);
-    config.max_generations = Some(448);
+    config.max_generations = Some(439);
     config.parallelism = Parallelism::Sequential;
     config
 }

@@ -1,7 +1,9 @@
 //! A real-coded genetic algorithm, the baseline of the paper's SA-versus-GA comparison (Fig. 10).
 //!
-//! Generational with elitism: the `n_elite` best parents survive unchanged, the other
-//! N − n_elite places are filled by offspring. Parents are chosen by tournament; offspring come
+//! Survival is elitist, in one of two forms ([`Survival`]): (μ + λ), where the best N of parents
+//! and offspring survive (pymoo's GA, the default), or generational, where the `n_elite` best
+//! parents survive unchanged and offspring fill the other places. Parents are chosen by
+//! tournament; offspring come
 //! from simulated binary crossover (SBX, Deb & Agrawal 1995) and polynomial mutation (Deb &
 //! Goyal 1996), both in the bounded forms of Deb's NSGA-II reference code, so every child lies in
 //! the box. Each generation's offspring form one batch, evaluated like an MSSA trial. Invalid
@@ -22,13 +24,27 @@ use crate::{
     rng::{design_stream, index, uniform01},
 };
 
+/// How the next generation is formed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[non_exhaustive]
+pub enum Survival {
+    /// (μ + λ): breed N offspring, keep the best N of parents ∪ offspring (ties: parents first).
+    MuPlusLambda,
+    /// Generational: the `n_elite` best parents survive (n_elite < N), N − n_elite offspring
+    /// fill the rest.
+    Elitist {
+        /// Parents copied unchanged into the next generation.
+        n_elite: usize,
+    },
+}
+
 /// Run options of [`minimise_ga`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GaConfig {
     /// Population size N (≥ 2).
     pub population_size: usize,
-    /// Parents copied unchanged into the next generation (< N).
-    pub n_elite: usize,
+    /// How the next generation is formed.
+    pub survival: Survival,
     /// Individuals per tournament (≥ 1; 2 is binary tournament).
     pub tournament_size: usize,
     /// Probability that a pair of parents is crossed (else the children are copies), in [0, 1].
@@ -54,13 +70,13 @@ pub struct GaConfig {
 }
 
 impl GaConfig {
-    /// The common textbook setting (also pymoo's GA defaults): N = 100, binary tournament, SBX
-    /// with η_c = 15 and probability 0.9, polynomial mutation with η_m = 20 and probability 1/D,
-    /// two elites, at most 1000 generations.
+    /// pymoo's GA defaults: N = 100, (μ + λ) survival, binary tournament, SBX with η_c = 15 and
+    /// probability 0.9, polynomial mutation with η_m = 20 and probability 1/D; at most 1000
+    /// generations. (pymoo also removes duplicate offspring; this GA does not.)
     pub fn standard(seed: u64) -> Self {
         Self {
             population_size: 100,
-            n_elite: 2,
+            survival: Survival::MuPlusLambda,
             tournament_size: 2,
             crossover_probability: 0.9,
             crossover_eta: 15.0,
@@ -83,8 +99,10 @@ impl GaConfig {
         if self.population_size < 2 {
             return bad("population_size", self.population_size as f64, "at least 2");
         }
-        if self.n_elite >= self.population_size {
-            return bad("n_elite", self.n_elite as f64, "smaller than population_size");
+        if let Survival::Elitist { n_elite } = self.survival
+            && n_elite >= self.population_size
+        {
+            return bad("survival.n_elite", n_elite as f64, "smaller than population_size");
         }
         if self.tournament_size == 0 {
             return bad("tournament_size", 0.0, "at least 1");
@@ -170,7 +188,10 @@ where
     let bounds = problem.bounds().clone();
     let dim = bounds.dim();
     let n_pop = config.population_size;
-    let n_offspring = n_pop - config.n_elite;
+    let n_offspring = match config.survival {
+        Survival::MuPlusLambda => n_pop,
+        Survival::Elitist { n_elite } => n_pop - n_elite,
+    };
     let p_mutation = config.mutation_probability.unwrap_or(1.0 / dim as f64);
     let crossover_exponent = Exponent::new(config.crossover_eta + 1.0);
     let mutation_exponent = Exponent::new(config.mutation_eta + 1.0);
@@ -193,7 +214,9 @@ where
     let mut offspring = vec![0.0; n_offspring * dim];
     let mut next = vec![0.0; n_pop * dim];
     let mut next_values = vec![f64::INFINITY; n_pop];
-    let mut order: Vec<usize> = (0..n_pop).collect();
+    let mut offspring_values = vec![f64::INFINITY; n_offspring];
+    // Candidates of survival: parents 0..N, then offspring N..N + n_offspring.
+    let mut order: Vec<usize> = (0..n_pop + n_offspring).collect();
 
     let evaluator = Evaluator::new(config.parallelism)?;
     evaluator.evaluate(problem, &population, &mut results);
@@ -234,9 +257,6 @@ where
         }
         generation_idx += 1;
 
-        // Rank parents: lowest value first, index breaks ties (deterministic, no allocation).
-        order.sort_unstable_by(|&a, &b| values[a].total_cmp(&values[b]).then(a.cmp(&b)));
-
         let mut child_idx = 0;
         while child_idx < n_offspring {
             let p1 = tournament(&values, config.tournament_size, &mut rng);
@@ -271,16 +291,41 @@ where
         let n_invalid = run.absorb(
             &offspring,
             &mut results[..n_offspring],
-            &mut next_values[config.n_elite..],
+            &mut offspring_values,
             dim,
             observer,
         );
-        for (slot, &parent) in order.iter().take(config.n_elite).enumerate() {
-            next[slot * dim..(slot + 1) * dim]
-                .copy_from_slice(&population[parent * dim..(parent + 1) * dim]);
-            next_values[slot] = values[parent];
+        // Rank the candidates: lowest value first, index breaks ties (parents before offspring).
+        // Deterministic and allocation-free (unstable sort on a total order of distinct keys).
+        let n_candidates = match config.survival {
+            Survival::MuPlusLambda => n_pop + n_offspring,
+            Survival::Elitist { .. } => n_pop,
+        };
+        let value_of = |idx: usize| {
+            if idx < n_pop { values[idx] } else { offspring_values[idx - n_pop] }
+        };
+        let ranked = &mut order[..n_candidates];
+        for (slot, idx) in ranked.iter_mut().enumerate() {
+            *idx = slot;
         }
-        next[config.n_elite * dim..].copy_from_slice(&offspring);
+        ranked.sort_unstable_by(|&a, &b| value_of(a).total_cmp(&value_of(b)).then(a.cmp(&b)));
+        let n_survivors = match config.survival {
+            Survival::MuPlusLambda => n_pop,
+            Survival::Elitist { n_elite } => n_elite,
+        };
+        for (slot, &idx) in ranked.iter().take(n_survivors).enumerate() {
+            let row = if idx < n_pop {
+                &population[idx * dim..(idx + 1) * dim]
+            } else {
+                &offspring[(idx - n_pop) * dim..(idx - n_pop + 1) * dim]
+            };
+            next[slot * dim..(slot + 1) * dim].copy_from_slice(row);
+            next_values[slot] = value_of(idx);
+        }
+        if let Survival::Elitist { n_elite } = config.survival {
+            next[n_elite * dim..].copy_from_slice(&offspring);
+            next_values[n_elite..].copy_from_slice(&offspring_values);
+        }
         std::mem::swap(&mut population, &mut next);
         std::mem::swap(&mut values, &mut next_values);
         flow = run.record(generation_idx, &values, n_invalid, observer);

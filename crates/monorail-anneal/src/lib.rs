@@ -128,7 +128,7 @@ pub use crate::{
     },
     error::AnnealError,
     functions::{EQ50_MINIMUM, TestFunction, TestProblem},
-    ga::{GaConfig, GaReport, GenerationRecord, minimise_ga},
+    ga::{GaConfig, GaReport, GenerationRecord, Survival, minimise_ga},
     mssa::{MssaState, minimise, resume},
     observer::{InvalidPoint, NewBest, NoopObserver, Observer},
     problem::{Failure, FnProblem, Parallelism, Problem},

@@ -112,5 +112,5 @@ fn an_objective_that_always_fails_gives_a_typed_error() {
     let mut ga = GaConfig::standard(0);
     ga.max_generations = Some(2);
     let err = minimise_ga(&problem, &ga, &mut NoopObserver).expect_err("nothing valid");
-    assert_eq!(err, AnnealError::NoValidEvaluation { n_evaluations: 100 + 2 * 98 });
+    assert_eq!(err, AnnealError::NoValidEvaluation { n_evaluations: 100 + 2 * 100 });
 }

@@ -4,7 +4,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use monorail_anneal::{
     Bounds, FinalTemperature, GaConfig, Neighbourhood, NoopObserver, Parallelism, Problem,
-    StartDesign, StepDistribution, minimise, minimise_ga,
+    StartDesign, StepDistribution, Survival, minimise, minimise_ga,
 };
 use proptest::prelude::*;
 
@@ -85,15 +85,24 @@ proptest! {
     }
 
     #[test]
-    fn ga_evaluates_only_points_inside_the_box(bounds in boxes(), seed in any::<u64>()) {
+    fn ga_evaluates_only_points_inside_the_box(
+        bounds in boxes(),
+        seed in any::<u64>(),
+        elitist in any::<bool>(),
+    ) {
         let problem = Watchdog { bounds, outside: AtomicU64::new(0), evaluated: AtomicU64::new(0) };
         let mut config = GaConfig::standard(seed);
-        config.population_size = 21; // odd offspring count exercises the single-child path
+        // Odd offspring counts (21, or 21 − 2 = 19) exercise the single-child path.
+        config.population_size = 21;
+        if elitist {
+            config.survival = Survival::Elitist { n_elite: 2 };
+        }
         config.max_generations = Some(15);
         config.parallelism = Parallelism::Sequential;
         let report = minimise_ga(&problem, &config, &mut NoopObserver).expect("valid run");
         prop_assert_eq!(problem.outside.load(Ordering::Relaxed), 0);
-        prop_assert_eq!(report.stats.n_evaluations, 21 + 15 * 19);
+        let per_generation = if elitist { 19 } else { 21 };
+        prop_assert_eq!(report.stats.n_evaluations, 21 + 15 * per_generation);
         prop_assert!(problem.bounds.contains(&report.best_x));
     }
 }

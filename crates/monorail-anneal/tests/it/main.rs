@@ -4,6 +4,7 @@ mod checkpoint;
 mod convergence;
 mod determinism;
 mod failures;
+mod ga;
 mod in_bounds;
 mod multistart;
 mod stopping;
