@@ -49,7 +49,8 @@ pub(crate) struct AnnealArgs {
     /// Chains (mssa) or population size (ga) [default: 5 chains, population 100].
     #[arg(long, value_name = "N")]
     starts: Option<usize>,
-    /// Evaluation budget E [default: the schedule's own length; GA: 1000 generations].
+    /// Evaluation budget E; MSSA/SA fit L_k so the whole schedule cools down within it
+    /// [default: the schedule's own length; GA: 1000 generations].
     #[arg(long, value_name = "E")]
     budget: Option<u64>,
     /// Master seed.
@@ -111,7 +112,10 @@ pub(crate) fn run(args: AnnealArgs) -> anyhow::Result<()> {
             } else if let Some(n) = args.starts {
                 config.n_starts = n;
             }
-            config.max_evaluations = args.budget;
+            if let Some(budget) = args.budget {
+                // Stretch or shrink L_k so the schedule cools down within the budget.
+                config = config.fit_to_budget(budget);
+            }
             config.parallelism = parallelism;
             config.validate(dim).map_err(|err| input_error(err.to_string()))?;
             let report = anneal::minimise(&problem, &config, &mut anneal::NoopObserver)

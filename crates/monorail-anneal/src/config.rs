@@ -255,6 +255,50 @@ impl MssaConfig {
         }
     }
 
+    /// The default preset fitted to a budget ([`MssaConfig::fit_to_budget`]).
+    pub fn default_for_budget(dim: usize, seed: u64, max_evaluations: u64) -> Self {
+        Self::default_preset(dim, seed).fit_to_budget(max_evaluations)
+    }
+
+    /// Number of temperature levels of the schedule, when it is known before the run: T_i·C_lᵏ
+    /// ≥ T_e for k = 0 … levels − 1 (the paper's preset: 88; the default: 132). `None` when
+    /// T_i is measured and T_e fixed.
+    pub fn n_levels(&self) -> Option<u64> {
+        let ratio = match (self.initial_temperature, self.final_temperature) {
+            (_, FinalTemperature::RelativeToInitial(r)) => r,
+            (InitialTemperature::Fixed(t_i), FinalTemperature::Fixed(t_e)) => t_e / t_i,
+            (InitialTemperature::FromAcceptance { .. }, FinalTemperature::Fixed(_)) => {
+                return None;
+            }
+        };
+        if !(ratio > 0.0 && ratio <= 1.0 && self.cooling_factor > 0.0 && self.cooling_factor < 1.0)
+        {
+            return None;
+        }
+        Some((ratio.ln() / self.cooling_factor.ln()).floor() as u64 + 1)
+    }
+
+    /// Sets the budget and stretches or shrinks L_k so that the whole schedule (starts, probes
+    /// and all levels) fits in it: the run then cools down to T_e instead of stopping hot when
+    /// the budget runs out. L_k is at least 1 (a smaller budget still stops on the budget); it
+    /// is left unchanged when the number of levels is not known in advance.
+    pub fn fit_to_budget(mut self, max_evaluations: u64) -> Self {
+        self.max_evaluations = Some(max_evaluations);
+        let Some(n_levels) = self.n_levels() else {
+            return self;
+        };
+        let n = self.n_starts.max(1) as u64;
+        let probes = match self.initial_temperature {
+            InitialTemperature::FromAcceptance { trials_per_chain, .. } => {
+                u64::from(trials_per_chain)
+            }
+            InitialTemperature::Fixed(_) => 0,
+        };
+        let per_level = max_evaluations.saturating_sub(n * (1 + probes)) / (n * n_levels);
+        self.trials_per_level = per_level.clamp(1, u64::from(u32::MAX)) as u32;
+        self
+    }
+
     /// A named preset.
     pub fn preset(preset: Preset, dim: usize, seed: u64) -> Self {
         match preset {

@@ -71,9 +71,10 @@
 //!
 //! # The GA baseline ([`minimise_ga`])
 //!
-//! A generational real-coded GA with elitism, tournament selection, bounded SBX crossover and
-//! polynomial mutation ([`GaConfig::standard`]: pymoo's defaults), on the same [`Problem`]
-//! interface, batch per generation, the same invalid-point rules and observer.
+//! A real-coded GA with tournament selection, bounded SBX crossover, polynomial mutation and
+//! elitist survival ([`Survival`]: (μ + λ) or generational with elites; [`GaConfig::standard`]
+//! is pymoo's default GA), on the same [`Problem`] interface: one batch per generation, the
+//! same invalid-point rules and observer.
 //!
 //! # Test functions
 //!

@@ -74,3 +74,28 @@ fn a_flat_start_still_yields_a_temperature() {
     let report = minimise(&flat, &crate::short_config(1, 0), &mut NoopObserver).expect("run");
     assert_eq!(report.initial_temperature, Some(1.0));
 }
+
+#[test]
+fn the_budgeted_default_cools_down_within_its_budget() {
+    assert_eq!(MssaConfig::paper(0).n_levels(), Some(88));
+    assert_eq!(MssaConfig::default_preset(2, 0).n_levels(), Some(132));
+    for budget in [2_000u64, 10_000, 50_000] {
+        let mut config = MssaConfig::default_for_budget(2, 3, budget);
+        config.parallelism = Parallelism::Sequential;
+        let report = minimise(&crate::sphere(2), &config, &mut NoopObserver).expect("run");
+        assert_eq!(report.stop_reason, StopReason::FinalTemperature, "budget {budget}");
+        // 132 levels of L_k trials; the floor in L_k leaves less than one level unused.
+        assert_eq!(report.history.len(), 132);
+        let used = report.stats.n_evaluations;
+        assert!(used <= budget && used + 5 * 132 > budget, "budget {budget}: used {used}");
+    }
+    // The paper's schedule with three chains fitted to 10 000 evaluations: 88 levels of 37.
+    let mut config = MssaConfig::paper(0);
+    config.n_starts = 3;
+    let mut config = config.fit_to_budget(10_000);
+    config.parallelism = Parallelism::Sequential;
+    assert_eq!(config.trials_per_level, (10_000 - 3) / (3 * 88));
+    let report = minimise(&crate::sphere(2), &config, &mut NoopObserver).expect("run");
+    assert_eq!(report.stop_reason, StopReason::FinalTemperature);
+    assert_eq!(report.stats.n_evaluations, 3 + 88 * 37 * 3);
+}
