@@ -9,10 +9,15 @@
 //! failure.
 
 mod anneal;
+mod calibrate;
 mod compare;
+mod modes;
+mod optimise;
 mod output;
+mod pipeline;
 mod plot;
 mod sensitivity;
+mod simulate;
 mod sperling;
 mod track;
 mod tyre;
@@ -38,6 +43,14 @@ enum Command {
     CompareSaGa(compare::CompareArgs),
     /// Synthesise a four-rail guideway from its irregularity spectra; check it by Welch PSD.
     Track(track::TrackArgs),
+    /// The digital twin: fit parameters to measured Sperling indices (paper Figs. 6-7).
+    Calibrate(calibrate::CalibrateArgs),
+    /// The modal table of a vehicle (Hz, damping, dominant DOF) as CSV.
+    Modes(modes::ModesArgs),
+    /// The main job: baseline, Sobol selection, MSSA over the selected parameters (Eq. 37).
+    Optimise(optimise::OptimiseArgs),
+    /// One vehicle run: metrics.json (every metric), timeseries.csv, acceleration plots.
+    Simulate(simulate::SimulateArgs),
     /// Sobol' global sensitivity analysis: indices, ranking and top-k selection (Fig. 9).
     Sensitivity(sensitivity::SensitivityArgs),
     /// Sperling index (GB/T 5599-2019) and ISO 2631-1 r.m.s. of accelerometer CSV columns.
@@ -52,7 +65,11 @@ fn main() -> ExitCode {
         Command::Anneal(args) => anneal::run(args),
         Command::CompareSaGa(args) => compare::run(args),
         Command::Track(args) => track::run(args),
+        Command::Calibrate(args) => calibrate::run(args),
+        Command::Modes(args) => modes::run(args),
+        Command::Optimise(args) => optimise::run(args),
         Command::Sensitivity(args) => sensitivity::run(args),
+        Command::Simulate(args) => simulate::run(args),
         Command::Sperling(args) => sperling::run(args),
         Command::Tyre(args) => tyre::run(args),
     };

@@ -1,0 +1,719 @@
+//! `cargo xtask calibrate`: the digital twin (paper §Data training, Figs. 6–7; METHOD §7).
+//!
+//! Fits the chosen parameters' correction exponents x (k = 10ˣk₀, Eq. 21) with MSSA so that the
+//! simulated lateral and vertical Sperling indices match measured ones at one or more speeds.
+//! The misfit minimised is the relative r.m.s. error √(mean((W_sim − W_meas)/W_meas)²); every
+//! evaluation runs each measured speed once, on the vehicle file's irregularity seed (common
+//! random numbers).
+//!
+//! Goodness of fit (METHOD §7): R² = 1 − Σ(W_sim − W_meas)²/Σ(W_meas − mean W_meas)² over all
+//! measurements when there are at least [`MIN_POINTS_FOR_R2`] of them with some spread;
+//! otherwise the relative r.m.s. error. Both are reported, with which one is the headline.
+//!
+//! Identifiability (the paper's warning about multiple solutions): a warning when there are
+//! more free parameters than independent measurements (distinct speed × direction × point), and
+//! when different starts end at distinct parameter sets (some coordinate differs by more than
+//! [`DISTINCT_X_FRACTION`] of its range) of equal fit (relative r.m.s. errors within
+//! [`EQUAL_FIT_TOLERANCE`] of each other).
+//!
+//! Writes to `OUT` (default `out/calibrate`): `calibrated_vehicle.toml`, `calibration.json`,
+//! `fit.csv` (per measurement: measured, simulated before and after), `fit_lateral.svg` and
+//! `fit_vertical.svg` (measured vs simulated over speed).
+//!
+//! `--write-synthetic FILE` instead writes a synthetic measurement file: the vehicle with the
+//! `--truth` corrections simulated at `--speeds`, every sensor point and direction, times
+//! (1 + `--noise-rel`·z), z standard normal from `--noise-seed`; its header says so.
+
+use std::{
+    collections::BTreeMap,
+    num::NonZeroUsize,
+    path::{Path, PathBuf},
+    time::Instant,
+};
+
+use anyhow::Context;
+use monorail_anneal as anneal;
+use monorail_dynamics::vehicle::{
+    ParamId, ParameterCatalogue, VehicleDescription, correction_factor,
+};
+use monorail_metrics::{MetricsConfig, PerformanceReport};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::{
+    output::{input_error, write_atomic, write_json},
+    pipeline::{
+        input,
+        measurements::{self, Axis, Measurement, Point},
+        progress::Progress,
+        vehicle::{corrected, kmh_to_m_per_s, simulate_report},
+    },
+    plot::{LineChart, Series},
+};
+
+/// Fewer measurements than this: R² means little, the relative r.m.s. error is the headline.
+pub(crate) const MIN_POINTS_FOR_R2: usize = 4;
+
+/// Two starts' fits are "equal" when their relative r.m.s. errors differ by less than this.
+pub(crate) const EQUAL_FIT_TOLERANCE: f64 = 0.005;
+
+/// Two starts' parameter sets are "distinct" when a coordinate differs by more than this
+/// fraction of its range.
+pub(crate) const DISTINCT_X_FRACTION: f64 = 0.1;
+
+/// The default free parameters: the air springs' lateral stiffness and vertical damping.
+const DEFAULT_PARAMS: &str =
+    "front.air_spring.ky,rear.air_spring.ky,front.air_spring.cz,rear.air_spring.cz";
+
+/// Flags of `cargo xtask calibrate`.
+#[derive(Debug, clap::Args)]
+pub(crate) struct CalibrateArgs {
+    /// Measured Sperling indices (CSV: speed_kmh,direction,sensor_point,sperling).
+    #[arg(long, value_name = "FILE", required_unless_present = "write_synthetic")]
+    measurements: Option<PathBuf>,
+    /// Parameters to fit, comma-separated catalogue names.
+    #[arg(long, value_name = "NAMES", value_delimiter = ',', default_value = DEFAULT_PARAMS)]
+    params: Vec<String>,
+    /// Vehicle description to calibrate [default: the embedded fixtures/vehicle.toml].
+    #[arg(long, value_name = "FILE")]
+    vehicle: Option<PathBuf>,
+    /// Parameter catalogue (x-ranges) [default: the embedded fixtures/parameters.toml].
+    #[arg(long, value_name = "FILE")]
+    catalogue: Option<PathBuf>,
+    /// Simulated duration per run, s [default: the vehicle file's].
+    #[arg(long, value_name = "T", allow_negative_numbers = true)]
+    duration_s: Option<f64>,
+    /// Annealing starts.
+    #[arg(long, default_value_t = 4)]
+    starts: usize,
+    /// Evaluation budget of the annealing (each evaluation runs every measured speed once).
+    #[arg(long, default_value_t = 240)]
+    budget: u64,
+    /// Seed of the annealing.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Worker threads [default: all cores].
+    #[arg(long)]
+    threads: Option<NonZeroUsize>,
+    /// Output directory.
+    #[arg(long, value_name = "DIR", default_value = "out/calibrate")]
+    out: PathBuf,
+    /// Only warnings on stderr.
+    #[arg(long)]
+    quiet: bool,
+    /// Write a synthetic measurement file instead of calibrating.
+    #[arg(long, value_name = "FILE")]
+    write_synthetic: Option<PathBuf>,
+    /// Synthetic data: the "true" corrections, `name=x,…`.
+    #[arg(long, value_name = "NAME=X,...", value_delimiter = ',', requires = "write_synthetic")]
+    truth: Vec<String>,
+    /// Synthetic data: speeds, km/h.
+    #[arg(long, value_delimiter = ',', default_value = "40,50,60", allow_negative_numbers = true)]
+    speeds: Vec<f64>,
+    /// Synthetic data: relative standard deviation of the measurement noise.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    noise_rel: f64,
+    /// Synthetic data: seed of the noise.
+    #[arg(long, default_value_t = 0)]
+    noise_seed: u64,
+}
+
+/// Validated parameter names → ids and their catalogue ranges.
+fn resolve_params(
+    names: &[String],
+    catalogue: &ParameterCatalogue,
+    flag: &str,
+) -> anyhow::Result<Vec<(ParamId, f64, f64)>> {
+    let mut out: Vec<(ParamId, f64, f64)> = Vec::new();
+    for name in names.iter().map(|n| n.trim()).filter(|n| !n.is_empty()) {
+        let id: ParamId = name.parse().map_err(|err| input_error(format!("{flag}: {err}")))?;
+        let entry = catalogue.entry(id).ok_or_else(|| {
+            input_error(format!("{flag}: parameter `{name}` is not in the catalogue in use"))
+        })?;
+        if out.iter().any(|(other, _, _)| *other == id) {
+            return Err(input_error(format!("{flag}: parameter `{name}` is given twice")));
+        }
+        out.push((id, entry.x_min, entry.x_max));
+    }
+    if out.is_empty() {
+        return Err(input_error(format!("{flag}: needs at least one parameter name")));
+    }
+    Ok(out)
+}
+
+/// The calibration objective: x of the free parameters → simulated indices → misfit.
+struct CalibrationModel {
+    base: VehicleDescription,
+    ids: Vec<ParamId>,
+    speeds_kmh: Vec<f64>,
+    measurements: Vec<Measurement>,
+    metrics: MetricsConfig,
+    bounds: anneal::Bounds,
+}
+
+impl CalibrationModel {
+    /// One report per distinct speed at `x` (sequential; the annealing parallelises points).
+    fn reports(&self, x: &[f64]) -> anyhow::Result<Vec<PerformanceReport>> {
+        self.speeds_kmh
+            .iter()
+            .map(|&v| {
+                let mut d = corrected(&self.base, &self.ids, x, self.base.irregularity.seed)?;
+                d.run.speed_m_per_s = kmh_to_m_per_s(v);
+                simulate_report(&d, &self.metrics)
+            })
+            .collect()
+    }
+
+    /// The simulated counterpart of every measurement.
+    fn simulated(&self, reports: &[PerformanceReport]) -> Vec<f64> {
+        self.measurements
+            .iter()
+            .map(|m| {
+                let idx = self
+                    .speeds_kmh
+                    .iter()
+                    .position(|&v| v == m.speed_kmh)
+                    .expect("invariant: every measured speed is simulated");
+                m.simulated(&reports[idx])
+            })
+            .collect()
+    }
+}
+
+/// Relative r.m.s. error of `simulated` against the measurements.
+fn relative_rms(simulated: &[f64], measured: &[Measurement]) -> f64 {
+    let sum: f64 =
+        simulated.iter().zip(measured).map(|(s, m)| ((s - m.sperling) / m.sperling).powi(2)).sum();
+    (sum / measured.len() as f64).sqrt()
+}
+
+/// R² of `simulated` against the measurements, if it is defined (some spread).
+fn r_squared(simulated: &[f64], measured: &[Measurement]) -> Option<f64> {
+    let mean = measured.iter().map(|m| m.sperling).sum::<f64>() / measured.len() as f64;
+    let ss_tot: f64 = measured.iter().map(|m| (m.sperling - mean).powi(2)).sum();
+    let ss_res: f64 = simulated.iter().zip(measured).map(|(s, m)| (s - m.sperling).powi(2)).sum();
+    (ss_tot > 0.0).then(|| 1.0 - ss_res / ss_tot)
+}
+
+impl anneal::Problem for CalibrationModel {
+    type Error = String;
+
+    fn bounds(&self) -> &anneal::Bounds {
+        &self.bounds
+    }
+
+    fn evaluate(&self, x: &[f64]) -> Result<f64, String> {
+        let reports = self.reports(x).map_err(|err| format!("{err:#}"))?;
+        Ok(relative_rms(&self.simulated(&reports), &self.measurements))
+    }
+}
+
+/// Progress of the annealing.
+struct Watch {
+    bar: indicatif::ProgressBar,
+    n_invalid: u64,
+}
+
+impl anneal::Observer<String> for Watch {
+    fn on_invalid(&mut self, event: anneal::InvalidPoint<'_, String>) {
+        self.n_invalid += 1;
+        if self.n_invalid <= 5 {
+            let reason = match event.failure {
+                anneal::Failure::Error(message) => message,
+                anneal::Failure::NonFinite(value) => format!("non-finite misfit {value}"),
+            };
+            tracing::warn!("evaluation {} rejected: {reason}", event.n_evaluations);
+        }
+    }
+
+    fn on_new_best(&mut self, event: anneal::NewBest<'_>) {
+        self.bar.set_message(format!("best misfit {:.4}", event.value));
+    }
+
+    fn on_level(&mut self, record: &anneal::LevelRecord) -> std::ops::ControlFlow<()> {
+        self.bar.set_position(record.n_evaluations);
+        tracing::info!(
+            "level {:>3}: T = {:.3e}, best relative r.m.s. error = {:.5}",
+            record.level_idx,
+            record.temperature,
+            record.best_value
+        );
+        std::ops::ControlFlow::Continue(())
+    }
+}
+
+/// One free parameter before and after.
+#[derive(Debug, Serialize)]
+struct Fitted {
+    name: String,
+    unit: &'static str,
+    x: f64,
+    factor: f64,
+    before: f64,
+    after: f64,
+    x_min: f64,
+    x_max: f64,
+}
+
+/// Goodness of fit (METHOD §7).
+#[derive(Debug, Serialize)]
+struct GoodnessOfFit {
+    /// The headline measure: `r_squared` or `relative_rms_error`.
+    metric: &'static str,
+    /// Its value.
+    value: f64,
+    r_squared: Option<f64>,
+    relative_rms_error: f64,
+    max_relative_error: f64,
+    n_measurements: usize,
+}
+
+/// One start's end point.
+#[derive(Debug, Serialize)]
+struct StartResult {
+    relative_rms_error: f64,
+    x: BTreeMap<String, f64>,
+}
+
+/// The identifiability check.
+#[derive(Debug, Serialize)]
+struct Identifiability {
+    identifiable: bool,
+    n_free_parameters: usize,
+    n_independent_measurements: usize,
+    warnings: Vec<String>,
+    starts: Vec<StartResult>,
+}
+
+/// One row of the fit table.
+#[derive(Debug, Serialize)]
+struct FitRow {
+    #[serde(flatten)]
+    measurement: Measurement,
+    simulated_before: f64,
+    simulated_after: f64,
+    relative_error: f64,
+}
+
+/// `calibration.json`.
+#[derive(Debug, Serialize)]
+struct CalibrationFile {
+    schema_version: u32,
+    measurements_file: String,
+    vehicle: String,
+    parameters: Vec<Fitted>,
+    goodness_of_fit: GoodnessOfFit,
+    goodness_of_fit_before: GoodnessOfFit,
+    identifiability: Identifiability,
+    fit: Vec<FitRow>,
+    evaluations: u64,
+    invalid_evaluations: u64,
+    stop_reason: anneal::StopReason,
+    seed: u64,
+    irregularity_seed: u64,
+    duration_s: f64,
+    threads: usize,
+    wall_time_s: f64,
+}
+
+fn goodness(simulated: &[f64], measured: &[Measurement]) -> GoodnessOfFit {
+    let r2 = r_squared(simulated, measured);
+    let rms = relative_rms(simulated, measured);
+    let max_relative_error = simulated
+        .iter()
+        .zip(measured)
+        .map(|(s, m)| ((s - m.sperling) / m.sperling).abs())
+        .fold(0.0, f64::max);
+    let (metric, value) = match r2 {
+        Some(r2) if measured.len() >= MIN_POINTS_FOR_R2 => ("r_squared", r2),
+        _ => ("relative_rms_error", rms),
+    };
+    GoodnessOfFit {
+        metric,
+        value,
+        r_squared: r2,
+        relative_rms_error: rms,
+        max_relative_error,
+        n_measurements: measured.len(),
+    }
+}
+
+fn identifiability(
+    report: &anneal::MssaReport,
+    params: &[(ParamId, f64, f64)],
+    measurements: &[Measurement],
+) -> Identifiability {
+    let mut distinct: Vec<Measurement> = Vec::new();
+    for m in measurements {
+        if !distinct.iter().any(|d| d.same_quantity(m)) {
+            distinct.push(*m);
+        }
+    }
+    let mut warnings = Vec::new();
+    if params.len() > distinct.len() {
+        warnings.push(format!(
+            "{} free parameters but only {} independent measurements: the fit cannot determine \
+             them all (the paper's multiple-solution warning); add speeds or sensor points, or \
+             fit fewer parameters",
+            params.len(),
+            distinct.len()
+        ));
+    }
+    let finite: Vec<(usize, &anneal::ChainReport)> =
+        report.chains.iter().enumerate().filter(|(_, c)| c.best_value.is_finite()).collect();
+    let mut pairs = Vec::new();
+    for (a_idx, (a, ca)) in finite.iter().enumerate() {
+        for (b, cb) in &finite[a_idx + 1..] {
+            let equal_fit = (ca.best_value - cb.best_value).abs() <= EQUAL_FIT_TOLERANCE;
+            let distinct_x = params.iter().enumerate().any(|(j, (_, lo, hi))| {
+                (ca.best_x[j] - cb.best_x[j]).abs() > DISTINCT_X_FRACTION * (hi - lo)
+            });
+            if equal_fit && distinct_x {
+                pairs.push(format!("{} and {}", a + 1, b + 1));
+            }
+        }
+    }
+    if !pairs.is_empty() {
+        warnings.push(format!(
+            "starts {} ended at distinct parameter sets (a coordinate differs by more than {} % \
+             of its range) with equal fit (relative r.m.s. errors within {}): the optimum is not \
+             unique",
+            pairs.join(", "),
+            100.0 * DISTINCT_X_FRACTION,
+            EQUAL_FIT_TOLERANCE
+        ));
+    }
+    Identifiability {
+        identifiable: warnings.is_empty(),
+        n_free_parameters: params.len(),
+        n_independent_measurements: distinct.len(),
+        warnings,
+        starts: report
+            .chains
+            .iter()
+            .map(|c| StartResult {
+                relative_rms_error: c.best_value,
+                x: params
+                    .iter()
+                    .zip(&c.best_x)
+                    .map(|((id, _, _), x)| (id.to_string(), *x))
+                    .collect(),
+            })
+            .collect(),
+    }
+}
+
+/// Runs `cargo xtask calibrate`.
+pub(crate) fn run(args: CalibrateArgs) -> anyhow::Result<()> {
+    let progress = Progress::init(args.quiet);
+    let started = Instant::now();
+    let catalogue = input::load_catalogue(args.catalogue.as_deref())?;
+    let mut base = input::load_vehicle(args.vehicle.as_deref())?;
+    if let Some(t) = args.duration_s {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(input_error(format!("--duration-s must be a positive duration, got {t}")));
+        }
+        base.run.duration_s = t;
+        base.run.validate().map_err(|err| input_error(format!("--duration-s: {err}")))?;
+    }
+    let n_threads = args
+        .threads
+        .map(NonZeroUsize::get)
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, NonZeroUsize::get));
+    let pool =
+        rayon::ThreadPoolBuilder::new().num_threads(n_threads).build().context("thread pool")?;
+    if let Some(path) = &args.write_synthetic {
+        return pool.install(|| write_synthetic(&args, path, &catalogue, &base));
+    }
+    let measurements_path = args.measurements.as_deref().expect("invariant: clap requires it");
+    let text = input::read_text(measurements_path)?;
+    let measurements = measurements::parse(measurements_path, &text)?;
+    let params = resolve_params(&args.params, &catalogue, "--params")?;
+    if args.starts == 0 {
+        return Err(input_error("--starts must be at least 1"));
+    }
+    if args.budget < args.starts as u64 {
+        return Err(input_error(format!(
+            "--budget must be at least --starts = {}, got {}",
+            args.starts, args.budget
+        )));
+    }
+    let mut speeds_kmh: Vec<f64> = Vec::new();
+    for m in &measurements {
+        if !speeds_kmh.contains(&m.speed_kmh) {
+            speeds_kmh.push(m.speed_kmh);
+        }
+    }
+    speeds_kmh.sort_by(f64::total_cmp);
+    let bounds = anneal::Bounds::new(
+        params.iter().map(|p| p.1).collect(),
+        params.iter().map(|p| p.2).collect(),
+    )
+    .context("search box")?;
+    let model = CalibrationModel {
+        base: base.clone(),
+        ids: params.iter().map(|p| p.0).collect(),
+        speeds_kmh: speeds_kmh.clone(),
+        measurements: measurements.clone(),
+        metrics: MetricsConfig::project_default(),
+        bounds,
+    };
+    let dim = params.len();
+    let mut config = anneal::MssaConfig::default_preset(dim, args.seed);
+    config.n_starts = args.starts;
+    config.initial_temperature =
+        anneal::InitialTemperature::FromAcceptance { acceptance_ratio: 0.8, trials_per_chain: 3 };
+    config.final_temperature = anneal::FinalTemperature::RelativeToInitial(1e-3);
+    config.cooling_factor = 0.7;
+    config.trials_per_level = (5 * dim).max(5) as u32;
+    config.max_evaluations = Some(args.budget);
+    config.step.initial_scale = 0.2;
+    config.step.min_scale = 0.002;
+    config.parallelism = anneal::Parallelism::CurrentPool;
+    tracing::info!(
+        "calibrate: {} measurements at {} speed(s), {} free parameters, {} starts, budget {}",
+        measurements.len(),
+        speeds_kmh.len(),
+        dim,
+        args.starts,
+        args.budget
+    );
+    let (before, report, after) = pool.install(|| -> anyhow::Result<_> {
+        let before = model.reports(&vec![0.0; dim]).context("running the uncalibrated vehicle")?;
+        let bar = progress.bar(args.budget, "calibrating");
+        let mut watch = Watch { bar: bar.clone(), n_invalid: 0 };
+        let report = anneal::minimise(&model, &config, &mut watch).context("calibration failed")?;
+        bar.finish_with_message(format!("best misfit {:.4}", report.best_value));
+        let after = model.reports(&report.best_x).context("running the calibrated vehicle")?;
+        Ok((before, report, after))
+    })?;
+    let sim_before = model.simulated(&before);
+    let sim_after = model.simulated(&after);
+    let calibrated = corrected(&base, &model.ids, &report.best_x, base.irregularity.seed)?;
+    let fitted: Vec<Fitted> = params
+        .iter()
+        .zip(&report.best_x)
+        .map(|(&(id, x_min, x_max), &x)| Fitted {
+            name: id.to_string(),
+            unit: id.unit(),
+            x,
+            factor: correction_factor(x),
+            before: id.value(&base.vehicle),
+            after: id.value(&calibrated.vehicle),
+            x_min,
+            x_max,
+        })
+        .collect();
+    let fit: Vec<FitRow> = measurements
+        .iter()
+        .zip(sim_before.iter().zip(&sim_after))
+        .map(|(m, (&b, &a))| FitRow {
+            measurement: *m,
+            simulated_before: b,
+            simulated_after: a,
+            relative_error: (a - m.sperling) / m.sperling,
+        })
+        .collect();
+    let ident = identifiability(&report, &params, &measurements);
+    let file = CalibrationFile {
+        schema_version: 1,
+        measurements_file: measurements_path.display().to_string(),
+        vehicle: args.vehicle.as_ref().map_or_else(
+            || "embedded fixtures/vehicle.toml".to_owned(),
+            |p| p.display().to_string(),
+        ),
+        parameters: fitted,
+        goodness_of_fit: goodness(&sim_after, &measurements),
+        goodness_of_fit_before: goodness(&sim_before, &measurements),
+        identifiability: ident,
+        fit,
+        evaluations: report.stats.n_evaluations,
+        invalid_evaluations: report.stats.n_invalid(),
+        stop_reason: report.stop_reason,
+        seed: args.seed,
+        irregularity_seed: base.irregularity.seed,
+        duration_s: base.run.duration_s,
+        threads: n_threads,
+        wall_time_s: started.elapsed().as_secs_f64(),
+    };
+    write_outputs(&args.out, &calibrated, &file)?;
+    print_summary(&args.out, &file);
+    Ok(())
+}
+
+fn write_outputs(
+    out: &Path,
+    calibrated: &VehicleDescription,
+    file: &CalibrationFile,
+) -> anyhow::Result<()> {
+    let mut toml_text = String::from(
+        "# The calibrated vehicle of `cargo xtask calibrate` (see calibration.json): the base\n\
+         # vehicle with the fitted correction coefficients applied (k = 10^x k0, Eq. 21).\n\n",
+    );
+    toml_text.push_str(&calibrated.to_toml_string());
+    write_atomic(&out.join("calibrated_vehicle.toml"), toml_text.as_bytes())?;
+    let mut csv = String::from(
+        "speed_kmh,direction,sensor_point,measured,simulated_before,simulated_after,relative_error\n",
+    );
+    for row in &file.fit {
+        let m = &row.measurement;
+        csv.push_str(&format!(
+            "{},{},{},{},{},{},{}\n",
+            m.speed_kmh,
+            m.direction.name(),
+            m.sensor_point.name(),
+            m.sperling,
+            row.simulated_before,
+            row.simulated_after,
+            row.relative_error
+        ));
+    }
+    write_atomic(&out.join("fit.csv"), csv.as_bytes())?;
+    for axis in [Axis::Lateral, Axis::Vertical] {
+        let mut series_data: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+        for point in [Point::Front, Point::Centre, Point::Rear, Point::Max] {
+            let rows: Vec<&FitRow> = file
+                .fit
+                .iter()
+                .filter(|r| r.measurement.direction == axis && r.measurement.sensor_point == point)
+                .collect();
+            if rows.is_empty() {
+                continue;
+            }
+            let mut sorted = rows.clone();
+            sorted.sort_by(|a, b| a.measurement.speed_kmh.total_cmp(&b.measurement.speed_kmh));
+            let pick = |f: &dyn Fn(&FitRow) -> f64| {
+                sorted.iter().map(|r| (r.measurement.speed_kmh, f(r))).collect::<Vec<_>>()
+            };
+            series_data
+                .push((format!("{} measured", point.name()), pick(&|r| r.measurement.sperling)));
+            series_data.push((format!("{} before", point.name()), pick(&|r| r.simulated_before)));
+            series_data
+                .push((format!("{} calibrated", point.name()), pick(&|r| r.simulated_after)));
+        }
+        if series_data.is_empty() {
+            continue;
+        }
+        LineChart {
+            title: &format!("{} Sperling index: measured vs simulated (Fig. 7)", axis.name()),
+            x_label: "speed, km/h",
+            y_label: "Sperling index W",
+            log_x: false,
+            log_y: false,
+            series: series_data
+                .iter()
+                .map(|(name, points)| Series { name: name.clone(), points })
+                .collect(),
+        }
+        .write_svg(&out.join(format!("fit_{}.svg", axis.name())))?;
+    }
+    write_json(&out.join("calibration.json"), file)
+}
+
+fn print_summary(out: &Path, file: &CalibrationFile) {
+    let g = &file.goodness_of_fit;
+    println!(
+        "calibrate: {} = {:.4} (before: {:.4}); relative r.m.s. error {:.4}, largest {:.4}",
+        g.metric,
+        g.value,
+        file.goodness_of_fit_before.value,
+        g.relative_rms_error,
+        g.max_relative_error
+    );
+    for p in &file.parameters {
+        println!("  {:<32} x = {:+.4} (factor {:.3})", p.name, p.x, p.factor);
+    }
+    for warning in &file.identifiability.warnings {
+        println!("warning: {warning}");
+    }
+    println!("results in {}", out.display());
+}
+
+fn write_synthetic(
+    args: &CalibrateArgs,
+    path: &Path,
+    catalogue: &ParameterCatalogue,
+    base: &VehicleDescription,
+) -> anyhow::Result<()> {
+    let mut truth: Vec<(ParamId, f64)> = Vec::new();
+    for item in &args.truth {
+        let (name, value) = item
+            .split_once('=')
+            .ok_or_else(|| input_error(format!("--truth: `{item}` is not NAME=X")))?;
+        let x: f64 = value
+            .trim()
+            .parse()
+            .map_err(|_| input_error(format!("--truth: `{value}` is not a number")))?;
+        let resolved = resolve_params(&[name.to_owned()], catalogue, "--truth")?;
+        let (id, lo, hi) = resolved[0];
+        if !(lo..=hi).contains(&x) {
+            return Err(input_error(format!(
+                "--truth: {name} = {x} is outside its range [{lo}, {hi}]"
+            )));
+        }
+        truth.push((id, x));
+    }
+    if args.speeds.iter().any(|v| !(v.is_finite() && *v > 0.0)) || args.speeds.is_empty() {
+        return Err(input_error(format!(
+            "--speeds must be positive speeds, got {:?}",
+            args.speeds
+        )));
+    }
+    if !(args.noise_rel.is_finite() && args.noise_rel >= 0.0) {
+        return Err(input_error(format!(
+            "--noise-rel must be non-negative, got {}",
+            args.noise_rel
+        )));
+    }
+    let ids: Vec<ParamId> = truth.iter().map(|t| t.0).collect();
+    let x: Vec<f64> = truth.iter().map(|t| t.1).collect();
+    let metrics = MetricsConfig::project_default();
+    let reports = args
+        .speeds
+        .par_iter()
+        .map(|&v| {
+            let mut d = corrected(base, &ids, &x, base.irregularity.seed)?;
+            d.run.speed_m_per_s = kmh_to_m_per_s(v);
+            simulate_report(&d, &metrics)
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let mut rows = Vec::new();
+    for (&speed_kmh, report) in args.speeds.iter().zip(&reports) {
+        for sensor_point in [Point::Front, Point::Centre, Point::Rear] {
+            for direction in [Axis::Lateral, Axis::Vertical] {
+                let mut m = Measurement { speed_kmh, direction, sensor_point, sperling: 0.0 };
+                m.sperling = m.simulated(report);
+                rows.push(m);
+            }
+        }
+    }
+    measurements::add_noise(&mut rows, args.noise_rel, args.noise_seed);
+    let truth_text: Vec<String> = truth.iter().map(|(id, x)| format!("{id}={x}")).collect();
+    let vehicle = args.vehicle.as_ref().map_or_else(
+        || "the embedded fixtures/vehicle.toml".to_owned(),
+        |p| p.display().to_string(),
+    );
+    let header = vec![
+        "SYNTHETIC DATA - not measured. No measured Sperling indices of a suspended monorail".to_owned(),
+        "were found in public sources (shared/reference/vehicle-data.md section 3).".to_owned(),
+        format!("Generated by: cargo xtask calibrate --write-synthetic FILE --truth {} --speeds {} --noise-rel {} --noise-seed {}{}",
+            truth_text.join(","),
+            args.speeds.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(","),
+            args.noise_rel,
+            args.noise_seed,
+            args.duration_s.map_or(String::new(), |t| format!(" --duration-s {t}"))),
+        format!("Vehicle: {vehicle} with the \"true\" corrections k = 10^x k0 (Eq. 21): {}", truth_text.join(", ")),
+        format!(
+            "Runs: {} s at each speed (transient {} s), irregularity seed {}; W per GB/T 5599-2019 (7.08 form, 0.5-40 Hz).",
+            base.run.duration_s, base.run.transient_s, base.irregularity.seed
+        ),
+        format!(
+            "Measurement noise: W times (1 + {} z), z standard normal (Box-Muller, xoshiro256++ seed {}), in row order.",
+            args.noise_rel, args.noise_seed
+        ),
+        "Columns: speed_kmh (km/h), direction (lateral|vertical), sensor_point (front|centre|rear|max), sperling (W).".to_owned(),
+    ];
+    write_atomic(path, measurements::to_csv(&header, &rows).as_bytes())?;
+    println!("calibrate: wrote {} synthetic measurements to {}", rows.len(), path.display());
+    Ok(())
+}

@@ -1,0 +1,778 @@
+//! `cargo xtask optimise`: the main job (paper §Mathematical model, Figs. 12–15, Table 2).
+//!
+//! Baseline runs → optional Sobol step over the catalogue with top-k selection (or a given
+//! selection) → MSSA over the selected correction exponents x (k = 10ˣk₀, Eq. 21) minimising
+//! ob of Eq. (37) → the best vehicle re-run and reported. Every evaluation drives on the same
+//! irregularity realisation(s) (common random numbers). Checkpoints after each temperature
+//! level; `--resume DIR` continues an interrupted run to the same result.
+//!
+//! Writes to `OUT` (default `out/optimise`): `result.json`, `best_vehicle.toml`, `history.csv`,
+//! `evaluations.csv`, `pareto.csv`, `run.json`, SVG plots (Figs. 14–15), `sensitivity/` when
+//! the Sobol step ran, and `checkpoint/`. Nothing is written until every input has validated.
+//! See `docs/pipelines.md` and `docs/config.md`.
+
+use std::{
+    collections::BTreeMap,
+    num::NonZeroUsize,
+    path::{Path, PathBuf},
+    time::Instant,
+};
+
+use anyhow::Context;
+use monorail_dynamics::vehicle::{ParamId, VehicleDescription, VehicleModel, correction_factor};
+use monorail_metrics::{Objective, PerformanceReport};
+use serde::{Deserialize, Serialize};
+
+use crate::{
+    output::{input_error, write_atomic, write_json},
+    pipeline::{
+        checkpoint::{self, CheckpointWriter},
+        config::{self, OptimiseConfig, PresetName},
+        driver::{
+            self, DriverSettings, Finished, Outcome, ParameterSpec, SensitivitySummary, Start,
+        },
+        evaluations::{Scores, Stage, pareto_front},
+        input,
+        progress::Progress,
+        tables,
+        vehicle::{VehicleObjective, apply_simulation, metrics_config},
+    },
+    plot::{BarChart, LineChart, Series},
+};
+
+/// Flags of `cargo xtask optimise`.
+#[derive(Debug, clap::Args)]
+pub(crate) struct OptimiseArgs {
+    /// Optimise configuration (TOML, see docs/config.md); fields not set come from the preset.
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+    /// Preset under the config file [default: the file's `preset`, else quick].
+    #[arg(long, value_enum)]
+    preset: Option<PresetName>,
+    /// Worker threads [default: all cores]. Results do not depend on it.
+    #[arg(long)]
+    threads: Option<NonZeroUsize>,
+    /// Master seed (overrides the config's `seed`).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Continue the interrupted run in DIR (its `checkpoint/`); config, preset and seed come
+    /// from the checkpoint. Output goes to DIR unless --out is given.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["config", "preset", "seed"])]
+    resume: Option<PathBuf>,
+    /// Stop (resumably) after this many temperature levels, e.g. to split a long run.
+    #[arg(long, value_name = "K")]
+    stop_after_levels: Option<u32>,
+    /// Output directory [default: out/optimise, or the --resume DIR].
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// No progress bars; only warnings on stderr.
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// What a checkpoint must hold to rebuild the run without the original files.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct RunContext {
+    /// The resolved configuration.
+    config: OptimiseConfig,
+    /// Where the vehicle came from (a path or "embedded default"), for run.json.
+    vehicle_source: String,
+    /// The base vehicle description (simulation overrides applied), as TOML.
+    vehicle_toml: String,
+    /// Every catalogue parameter with its x-range (the model's full x).
+    parameters: Vec<ParameterSpec>,
+    /// The track seeds of the common random numbers.
+    track_seeds: Vec<u64>,
+    /// The version that started the run.
+    version: String,
+}
+
+type Meta = checkpoint::Meta<RunContext, SensitivitySummary>;
+
+/// Resolves and validates every input of a fresh run; writes nothing.
+fn prepare(args: &OptimiseArgs) -> anyhow::Result<RunContext> {
+    let (config, source) = config::load(args.config.as_deref(), args.preset, args.seed)?;
+    let catalogue = input::load_catalogue(config.vehicle.catalogue.as_deref())?;
+    config::validate(&config, &source, &catalogue)?;
+    let mut description = input::load_vehicle(config.vehicle.description.as_deref())?;
+    apply_simulation(&mut description, &config.simulation);
+    if let Err(err) = description.run.validate() {
+        // Only the overrides can break a valid file's run options.
+        let field = match &err {
+            monorail_dynamics::vehicle::VehicleError::InvalidField { field, .. }
+                if field.contains("transient") =>
+            {
+                "simulation.transient_s"
+            }
+            _ => "simulation.duration_s",
+        };
+        return Err(source.error(field, err));
+    }
+    let parameters = catalogue
+        .entries()
+        .iter()
+        .map(|entry| {
+            let name = entry.id.to_string();
+            let [x_min, x_max] =
+                config.selection.bounds.get(&name).copied().unwrap_or([entry.x_min, entry.x_max]);
+            ParameterSpec { name, x_min, x_max }
+        })
+        .collect();
+    let track_seeds = if config.simulation.track_seeds.is_empty() {
+        vec![description.irregularity.seed]
+    } else {
+        config.simulation.track_seeds.clone()
+    };
+    let vehicle_source = config
+        .vehicle
+        .description
+        .as_ref()
+        .map_or_else(|| "embedded fixtures/vehicle.toml".to_owned(), |p| p.display().to_string());
+    let vehicle_toml = description.to_toml_string();
+    anyhow::ensure!(
+        VehicleDescription::from_toml_str(&vehicle_toml).ok().as_ref() == Some(&description),
+        "invariant: the vehicle description round-trips through TOML"
+    );
+    Ok(RunContext {
+        config,
+        vehicle_source,
+        vehicle_toml,
+        parameters,
+        track_seeds,
+        version: env!("CARGO_PKG_VERSION").to_owned(),
+    })
+}
+
+/// Wall time of each step, s.
+#[derive(Debug, Default, Serialize)]
+struct Timings {
+    baseline_s: f64,
+    sensitivity_s: f64,
+    annealing_s: f64,
+    outputs_s: f64,
+    total_s: f64,
+}
+
+/// Runs `cargo xtask optimise`.
+pub(crate) fn run(args: OptimiseArgs) -> anyhow::Result<()> {
+    let progress = Progress::init(args.quiet);
+    let started = Instant::now();
+    let (context, resume_meta) = match &args.resume {
+        Some(dir) => {
+            let meta: Meta = checkpoint::read_meta(&dir.join("checkpoint"))?;
+            (meta.context.clone(), Some(meta))
+        }
+        None => (prepare(&args)?, None),
+    };
+    let out = args
+        .out
+        .clone()
+        .or_else(|| args.resume.clone())
+        .unwrap_or_else(|| PathBuf::from("out/optimise"));
+    let config = &context.config;
+    let base = VehicleDescription::from_toml_str(&context.vehicle_toml)
+        .map_err(|err| input_error(format!("--resume: vehicle in the checkpoint: {err}")))?;
+    let ids: Vec<ParamId> =
+        context.parameters.iter().map(|p| p.name.parse()).collect::<Result<_, _>>().map_err(
+            |err| input_error(format!("--resume: parameter list in the checkpoint: {err}")),
+        )?;
+    let objective = Objective::new(config.objective.weights).context("objective weights")?;
+    let n_threads = args
+        .threads
+        .map(NonZeroUsize::get)
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, NonZeroUsize::get));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(n_threads)
+        .build()
+        .context("building the thread pool")?;
+    let settings = DriverSettings {
+        parameters: &context.parameters,
+        selection: &config.selection,
+        annealing: &config.annealing,
+        seed: config.seed,
+        stop_after_levels: args.stop_after_levels,
+        progress: &progress,
+    };
+    let checkpoint_dir = out.join("checkpoint");
+    let mut timings = Timings::default();
+
+    let outcome = pool.install(|| -> anyhow::Result<(Outcome, VehicleObjective)> {
+        let t = Instant::now();
+        tracing::info!(
+            "baseline: {} track seed(s), {:.1} s at {:.1} km/h, {} threads",
+            context.track_seeds.len(),
+            base.run.duration_s,
+            base.run.speed_m_per_s * 3.6,
+            n_threads
+        );
+        let model = VehicleObjective::new(
+            base.clone(),
+            ids.clone(),
+            context.track_seeds.clone(),
+            metrics_config(config.objective.sensor_aggregation),
+            objective,
+        )?;
+        timings.baseline_s = t.elapsed().as_secs_f64();
+        let b = &model.baselines()[0];
+        tracing::info!(
+            "baseline: W_y = {:.3}, W_z = {:.3}, wear {:.4e} N/m², noise {:.1} dB, stress {:.4e} Pa",
+            b.lateral_sperling,
+            b.vertical_sperling,
+            b.totals.wear_n_per_m2,
+            b.totals.noise_db,
+            b.totals.stress_pa
+        );
+        let (start, mut writer) = match (&resume_meta, &args.resume) {
+            (Some(meta), Some(resume_dir)) => {
+                let (state, records) = checkpoint::read_state(&resume_dir.join("checkpoint"))?;
+                let writer = if checkpoint_dir == resume_dir.join("checkpoint") {
+                    CheckpointWriter::new(&checkpoint_dir, state.n_chunks, state.n_records)
+                } else {
+                    // Resuming into another directory: start its checkpoint with a copy.
+                    let mut writer = CheckpointWriter::new(&checkpoint_dir, 0, 0);
+                    writer.write_meta(&meta.context, &meta.selection, meta.sensitivity.as_ref())?;
+                    writer.write(&records, state.mssa.as_ref())?;
+                    writer
+                };
+                let start = Start {
+                    selection: meta.selection.clone(),
+                    sensitivity: meta.sensitivity.clone(),
+                    records,
+                    state: state.mssa,
+                };
+                (start, writer)
+            }
+            _ => {
+                let t = Instant::now();
+                let mut records = vec![driver::baseline(&model, &settings)?];
+                let (selection, sensitivity, sobol_records) = driver::select(&model, &settings)?;
+                records.extend(sobol_records);
+                timings.sensitivity_s = t.elapsed().as_secs_f64();
+                // A fresh run replaces any old checkpoint in OUT.
+                let _ = std::fs::remove_file(checkpoint_dir.join("state.json"));
+                let mut writer = CheckpointWriter::new(&checkpoint_dir, 0, 0);
+                writer.write_meta(&context, &selection, sensitivity.as_ref())?;
+                writer.write(&records, None)?;
+                (Start { selection, sensitivity, records, state: None }, writer)
+            }
+        };
+        let t = Instant::now();
+        let outcome = driver::anneal_stage(&model, &settings, start, Some(&mut writer))?;
+        timings.annealing_s = t.elapsed().as_secs_f64();
+        Ok((outcome, model))
+    })?;
+    let (outcome, model) = outcome;
+    let finished = match outcome {
+        Outcome::Stopped { levels } => {
+            println!(
+                "optimise: stopped after {levels} temperature levels; continue with \
+                 `cargo xtask optimise --resume {}`",
+                out.display()
+            );
+            return Ok(());
+        }
+        Outcome::Finished(finished) => finished,
+    };
+    let t = Instant::now();
+    let best = pool.install(|| BestRun::new(&model, &finished))?;
+    write_outputs(&out, &context, &model, &finished, &best)?;
+    timings.outputs_s = t.elapsed().as_secs_f64();
+    timings.total_s = started.elapsed().as_secs_f64();
+    write_run_json(&out, &context, &finished, &timings, n_threads, args.resume.as_deref())?;
+    print_summary(&out, &context, &finished, &best, &timings);
+    Ok(())
+}
+
+/// The best point re-run on every track seed: full reports and the tyre / component names.
+struct BestRun {
+    x: Vec<f64>,
+    scores: Scores,
+    reports: Vec<PerformanceReport>,
+    baseline_names: RunNames,
+}
+
+/// Names of the tyres and gearbox sets of a run, for plot labels.
+struct RunNames {
+    tyres: Vec<String>,
+    components: Vec<String>,
+}
+
+impl BestRun {
+    fn new(model: &VehicleObjective, finished: &Finished) -> anyhow::Result<Self> {
+        let record = &finished.records[finished.best_record];
+        let x = record.x.clone();
+        let reports = model.reports_at(&x).context("re-running the best point")?;
+        let scores = model.scores_of(&reports)?;
+        // The run is deterministic: the re-run must reproduce the recorded scores exactly.
+        anyhow::ensure!(
+            Some(scores) == record.scores,
+            "the re-run of the best point gave {scores:?}, the optimiser recorded {:?}",
+            record.scores
+        );
+        let vehicle = VehicleModel::new(model.base())?;
+        let baseline_names = RunNames {
+            tyres: vehicle.tyres().iter().map(|t| t.name.clone()).collect(),
+            components: vehicle.gearbox_sets().iter().map(|c| c.name.clone()).collect(),
+        };
+        Ok(Self { x, scores, reports, baseline_names })
+    }
+}
+
+/// The metrics that enter the objective, for result.json.
+#[derive(Debug, Serialize)]
+struct MetricSummary {
+    track_seed: u64,
+    lateral_sperling: f64,
+    vertical_sperling: f64,
+    sperling_sum: f64,
+    wear_n_per_m2: f64,
+    noise_db: f64,
+    stress_pa: f64,
+}
+
+fn metric_summary(seed: u64, r: &PerformanceReport) -> MetricSummary {
+    MetricSummary {
+        track_seed: seed,
+        lateral_sperling: r.lateral_sperling,
+        vertical_sperling: r.vertical_sperling,
+        sperling_sum: r.totals.sperling,
+        wear_n_per_m2: r.totals.wear_n_per_m2,
+        noise_db: r.totals.noise_db,
+        stress_pa: r.totals.stress_pa,
+    }
+}
+
+/// One selected parameter before and after.
+#[derive(Debug, Serialize)]
+struct ParameterChange {
+    name: String,
+    unit: &'static str,
+    x: f64,
+    factor: f64,
+    before: f64,
+    after: f64,
+}
+
+/// `result.json`.
+#[derive(Debug, Serialize)]
+struct ResultFile {
+    schema_version: u32,
+    ob: f64,
+    g1: f64,
+    g2: f64,
+    g3: f64,
+    g4: f64,
+    weights: [f64; 4],
+    improvement_percent: BTreeMap<&'static str, f64>,
+    best_x: BTreeMap<String, f64>,
+    parameters: Vec<ParameterChange>,
+    metrics_before: Vec<MetricSummary>,
+    metrics_after: Vec<MetricSummary>,
+    selection_method: config::SelectionMethod,
+    stop_reason: monorail_anneal::StopReason,
+    best_chain: usize,
+    evaluations: usize,
+    track_seeds: Vec<u64>,
+}
+
+fn result_file(
+    context: &RunContext,
+    model: &VehicleObjective,
+    finished: &Finished,
+    best: &BestRun,
+) -> anyhow::Result<ResultFile> {
+    let s = best.scores;
+    let improvement = |g: f64| 100.0 * (1.0 - g);
+    let improvement_percent = BTreeMap::from([
+        ("ob", improvement(s.ob)),
+        ("sperling", improvement(s.g[0])),
+        ("wear", improvement(s.g[1])),
+        ("noise", improvement(s.g[2])),
+        ("stress", improvement(s.g[3])),
+    ]);
+    let after = model.description_at(&best.x)?;
+    let mut best_x = BTreeMap::new();
+    let mut parameters = Vec::new();
+    for &idx in &finished.selection {
+        let id = model.ids()[idx];
+        let x = best.x[idx];
+        best_x.insert(id.to_string(), x);
+        parameters.push(ParameterChange {
+            name: id.to_string(),
+            unit: id.unit(),
+            x,
+            factor: correction_factor(x),
+            before: id.value(&model.base().vehicle),
+            after: id.value(&after.vehicle),
+        });
+    }
+    let seeds = model.track_seeds();
+    Ok(ResultFile {
+        schema_version: 1,
+        ob: s.ob,
+        g1: s.g[0],
+        g2: s.g[1],
+        g3: s.g[2],
+        g4: s.g[3],
+        weights: model.objective().weights(),
+        improvement_percent,
+        best_x,
+        parameters,
+        metrics_before: seeds
+            .iter()
+            .zip(model.baselines())
+            .map(|(&seed, r)| metric_summary(seed, r))
+            .collect(),
+        metrics_after: seeds
+            .iter()
+            .zip(&best.reports)
+            .map(|(&seed, r)| metric_summary(seed, r))
+            .collect(),
+        selection_method: context.config.selection.method,
+        stop_reason: finished.report.stop_reason,
+        best_chain: finished.report.best_chain,
+        evaluations: finished.records.len(),
+        track_seeds: seeds.to_vec(),
+    })
+}
+
+fn write_outputs(
+    out: &Path,
+    context: &RunContext,
+    model: &VehicleObjective,
+    finished: &Finished,
+    best: &BestRun,
+) -> anyhow::Result<()> {
+    let names: Vec<String> = context.parameters.iter().map(|p| p.name.clone()).collect();
+    let selected: Vec<String> = finished.selection.iter().map(|&i| names[i].clone()).collect();
+    let history = &finished.report.history;
+    write_json(&out.join("result.json"), &result_file(context, model, finished, best)?)?;
+    let best_description = model.description_at(&best.x)?;
+    let mut toml_text = String::from(
+        "# The best vehicle of `cargo xtask optimise` (see result.json): the base vehicle with the\n\
+         # optimised correction coefficients applied (k = 10^x k0, Eq. 21) and the run options and\n\
+         # first track seed the optimiser used. Re-run it with\n\
+         #   cargo xtask simulate --vehicle best_vehicle.toml\n\n",
+    );
+    toml_text.push_str(&best_description.to_toml_string());
+    write_atomic(&out.join("best_vehicle.toml"), toml_text.as_bytes())?;
+    write_atomic(
+        &out.join("evaluations.csv"),
+        tables::evaluations_csv(&finished.records, history, &names, None).as_bytes(),
+    )?;
+    let front = pareto_front(&finished.records);
+    write_atomic(
+        &out.join("pareto.csv"),
+        tables::evaluations_csv(&finished.records, history, &names, Some(&front)).as_bytes(),
+    )?;
+    write_atomic(&out.join("history.csv"), tables::history_csv(history, &selected).as_bytes())?;
+    if let Some(summary) = &finished.sensitivity {
+        write_sensitivity(&out.join("sensitivity"), summary)?;
+    }
+    write_plots(out, model, finished, best, &selected)?;
+    Ok(())
+}
+
+fn write_sensitivity(dir: &Path, summary: &SensitivitySummary) -> anyhow::Result<()> {
+    use std::fmt::Write as _;
+    for (idx, output) in summary.outputs.iter().enumerate() {
+        let mut text = String::from("name,S1,S1_conf,ST,ST_conf\n");
+        for (i, name) in summary.parameters.iter().enumerate() {
+            let _ = writeln!(
+                text,
+                "{name},{},{},{},{}",
+                output.first_order[i],
+                output.first_order_conf[i],
+                output.total[i],
+                output.total_conf[i]
+            );
+        }
+        let file = if idx == 0 {
+            "indices.csv".to_owned()
+        } else {
+            format!("indices_{}.csv", output.output)
+        };
+        write_atomic(&dir.join(file), text.as_bytes())?;
+    }
+    let primary = &summary.outputs[0];
+    let mut order: Vec<usize> = (0..summary.parameters.len()).collect();
+    order.sort_by(|&a, &b| primary.total[b].total_cmp(&primary.total[a]));
+    let labels: Vec<String> = order.iter().map(|&i| summary.parameters[i].clone()).collect();
+    let values: Vec<f64> = order.iter().map(|&i| primary.total[i]).collect();
+    BarChart {
+        title: &format!("Sobol total-effect indices of ob (N = {})", summary.n_base),
+        y_label: "total-effect index ST",
+        labels: &labels,
+        groups: vec![("ST".to_owned(), &values)],
+    }
+    .write_svg(&dir.join("total_effect.svg"))?;
+    write_json(&dir.join("summary.json"), summary)
+}
+
+fn write_plots(
+    out: &Path,
+    model: &VehicleObjective,
+    finished: &Finished,
+    best: &BestRun,
+    selected: &[String],
+) -> anyhow::Result<()> {
+    let history = &finished.report.history;
+    let n_chains = history.first().map_or(0, |l| l.chains.len());
+    let per_chain = |value: &dyn Fn(&monorail_anneal::ChainLevelRecord) -> f64| {
+        (0..n_chains)
+            .map(|c| {
+                history
+                    .iter()
+                    .map(|l| (1.0 / l.temperature, value(&l.chains[c])))
+                    .filter(|(_, v)| v.is_finite())
+                    .collect::<Vec<_>>()
+            })
+            .collect::<Vec<_>>()
+    };
+    let current = per_chain(&|c| c.current_value);
+    let best_per_chain = per_chain(&|c| c.best_value);
+    let path = per_chain(&|c| c.current_x.first().copied().unwrap_or(f64::NAN));
+    let chart = |title: &str, y_label: &str, data: &[Vec<(f64, f64)>], file: &str| {
+        LineChart {
+            title,
+            x_label: "inverse temperature 1/T",
+            y_label,
+            log_x: true,
+            log_y: false,
+            series: data
+                .iter()
+                .enumerate()
+                .map(|(c, points)| Series { name: format!("start {}", c + 1), points })
+                .collect(),
+        }
+        .write_svg(&out.join(file))
+    };
+    chart(
+        "Objective of each start vs inverse temperature (Fig. 14a)",
+        "current ob",
+        &current,
+        "objective_vs_inverse_temperature.svg",
+    )?;
+    chart(
+        "Best objective of each start vs inverse temperature (Fig. 15a)",
+        "best ob so far",
+        &best_per_chain,
+        "best_vs_inverse_temperature.svg",
+    )?;
+    if let Some(first) = selected.first() {
+        chart(
+            &format!("Optimisation path of {first} vs inverse temperature (Fig. 14b)"),
+            &format!("current x of {first}"),
+            &path,
+            "path_vs_inverse_temperature.svg",
+        )?;
+    }
+    let before = &model.baselines()[0];
+    let after = &best.reports[0];
+    let labels: Vec<String> =
+        ["g1 Sperling", "g2 wear", "g3 noise", "g4 stress", "ob"].map(String::from).to_vec();
+    let ones = vec![1.0; 5];
+    let s = best.scores;
+    let optimised = vec![s.g[0], s.g[1], s.g[2], s.g[3], s.ob];
+    BarChart {
+        title: "Normalised metrics before and after optimisation (Eqs. 33-37)",
+        y_label: "relative to the baseline",
+        labels: &labels,
+        groups: vec![("before".to_owned(), &ones), ("after".to_owned(), &optimised)],
+    }
+    .write_svg(&out.join("metrics_before_after.svg"))?;
+    let mut sperling_labels = Vec::new();
+    let (mut sp_before, mut sp_after) = (Vec::new(), Vec::new());
+    for (idx, name) in monorail_dynamics::vehicle::SENSOR_NAMES.iter().enumerate() {
+        if let (Some(b), Some(a)) = (before.sensor_points.get(idx), after.sensor_points.get(idx)) {
+            sperling_labels.push(format!("{name} lateral"));
+            sp_before.push(b.lateral_sperling);
+            sp_after.push(a.lateral_sperling);
+            sperling_labels.push(format!("{name} vertical"));
+            sp_before.push(b.vertical_sperling);
+            sp_after.push(a.vertical_sperling);
+        }
+    }
+    let pair = |title: &str, y_label: &str, labels: &[String], b: &[f64], a: &[f64], file: &str| {
+        BarChart {
+            title,
+            y_label,
+            labels,
+            groups: vec![("before".to_owned(), b), ("after".to_owned(), a)],
+        }
+        .write_svg(&out.join(file))
+    };
+    pair(
+        "Sperling index before and after (Fig. 15a)",
+        "Sperling index W",
+        &sperling_labels,
+        &sp_before,
+        &sp_after,
+        "sperling_before_after.svg",
+    )?;
+    let names = &best.baseline_names;
+    let wear =
+        |r: &PerformanceReport| r.tyres.iter().map(|t| t.wear_index_n_per_m2).collect::<Vec<_>>();
+    pair(
+        "Wear index of every wheel before and after (Fig. 15b)",
+        "wear index WI, N/m²",
+        &names.tyres,
+        &wear(before),
+        &wear(after),
+        "wear_before_after.svg",
+    )?;
+    let stress =
+        |r: &PerformanceReport| r.components.iter().map(|c| c.stress_rms_pa).collect::<Vec<_>>();
+    pair(
+        "Stress of the gearbox bushing sets before and after (Fig. 15c)",
+        "r.m.s. dynamic stress, Pa",
+        &names.components,
+        &stress(before),
+        &stress(after),
+        "stress_before_after.svg",
+    )?;
+    let noise =
+        |r: &PerformanceReport| r.tyres.iter().map(|t| t.noise_level_db).collect::<Vec<_>>();
+    pair(
+        "Sound pressure level of every wheel before and after (Fig. 15d-f)",
+        "sound pressure level L, dB",
+        &names.tyres,
+        &noise(before),
+        &noise(after),
+        "noise_before_after.svg",
+    )?;
+    Ok(())
+}
+
+/// `run.json`.
+#[derive(Debug, Serialize)]
+struct RunFile<'a> {
+    schema_version: u32,
+    command: &'static str,
+    version: &'static str,
+    started_with_version: &'a str,
+    config: &'a OptimiseConfig,
+    seed: u64,
+    vehicle: &'a str,
+    track_seeds: &'a [u64],
+    threads: usize,
+    resumed_from: Option<String>,
+    evaluations: EvaluationCounts,
+    divergent_examples: Vec<String>,
+    annealing: AnnealingSummary,
+    selected_parameters: Vec<String>,
+    wall_time_s: &'a Timings,
+    evaluations_per_s: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct EvaluationCounts {
+    total: usize,
+    sensitivity: usize,
+    annealing: usize,
+    valid: usize,
+    divergent_filtered: usize,
+}
+
+#[derive(Debug, Serialize)]
+struct AnnealingSummary {
+    stop_reason: monorail_anneal::StopReason,
+    levels: usize,
+    batches: u64,
+    initial_temperature: Option<f64>,
+    final_temperature: Option<f64>,
+    failed: u64,
+    non_finite: u64,
+}
+
+fn write_run_json(
+    out: &Path,
+    context: &RunContext,
+    finished: &Finished,
+    timings: &Timings,
+    threads: usize,
+    resumed_from: Option<&Path>,
+) -> anyhow::Result<()> {
+    let records = &finished.records;
+    let invalid: Vec<&String> = records.iter().filter_map(|r| r.error.as_ref()).collect();
+    let n_annealing = records.iter().filter(|r| r.stage == Stage::Annealing).count();
+    let n_sensitivity = records.iter().filter(|r| r.stage == Stage::Sensitivity).count();
+    let report = &finished.report;
+    let evaluated_now = timings.sensitivity_s + timings.annealing_s;
+    let file = RunFile {
+        schema_version: 1,
+        command: "optimise",
+        version: env!("CARGO_PKG_VERSION"),
+        started_with_version: &context.version,
+        config: &context.config,
+        seed: context.config.seed,
+        vehicle: &context.vehicle_source,
+        track_seeds: &context.track_seeds,
+        threads,
+        resumed_from: resumed_from.map(|p| p.display().to_string()),
+        evaluations: EvaluationCounts {
+            total: records.len(),
+            sensitivity: n_sensitivity,
+            annealing: n_annealing,
+            valid: records.len() - invalid.len(),
+            divergent_filtered: invalid.len(),
+        },
+        divergent_examples: invalid.iter().take(10).map(|s| (*s).clone()).collect(),
+        annealing: AnnealingSummary {
+            stop_reason: report.stop_reason,
+            levels: report.history.len(),
+            batches: report.stats.n_batches,
+            initial_temperature: report.initial_temperature,
+            final_temperature: report.final_temperature,
+            failed: report.stats.n_failed,
+            non_finite: report.stats.n_non_finite,
+        },
+        selected_parameters: finished
+            .selection
+            .iter()
+            .map(|&i| context.parameters[i].name.clone())
+            .collect(),
+        wall_time_s: timings,
+        evaluations_per_s: if evaluated_now > 0.0 {
+            records.len() as f64 / evaluated_now
+        } else {
+            0.0
+        },
+    };
+    write_json(&out.join("run.json"), &file)
+}
+
+fn print_summary(
+    out: &Path,
+    context: &RunContext,
+    finished: &Finished,
+    best: &BestRun,
+    timings: &Timings,
+) {
+    let s = best.scores;
+    let n_invalid = finished.records.iter().filter(|r| r.error.is_some()).count();
+    println!(
+        "optimise: {} parameters, {} evaluations ({n_invalid} diverged, filtered) in {:.0} s",
+        finished.selection.len(),
+        finished.records.len(),
+        timings.total_s
+    );
+    println!("  ob = {:.4} ({:+.1} % vs the baseline ob = 1)", s.ob, 100.0 * (1.0 - s.ob));
+    for (label, g) in ["g1 Sperling", "g2 wear", "g3 noise", "g4 stress"].iter().zip(s.g) {
+        println!("  {label:<12} {g:.4} ({:+.1} %)", 100.0 * (1.0 - g));
+    }
+    println!("  best x (k = 10^x k0):");
+    for &idx in &finished.selection {
+        println!(
+            "    {:<32} x = {:+.4} (factor {:.3})",
+            context.parameters[idx].name,
+            best.x[idx],
+            correction_factor(best.x[idx])
+        );
+    }
+    println!(
+        "results in {}: result.json, best_vehicle.toml, history.csv, evaluations.csv, \
+         pareto.csv, run.json, *.svg",
+        out.display()
+    );
+}

@@ -1,0 +1,530 @@
+//! The optimise driver, generic over the model: optional Sobol step over the whole parameter
+//! list with top-k selection (or a given selection) → MSSA over the selected correction
+//! exponents with the model's objective, every evaluation kept, checkpoints after each
+//! temperature level, and resume.
+//!
+//! The model maps a full correction vector x (one exponent per parameter, 0 = the baseline
+//! value) to [`Scores`]; the baseline runs happen when the model is built. The driver knows
+//! nothing of vehicles, so it is tested on analytic models as well as the real one.
+//!
+//! Determinism: the annealing and the Sobol step evaluate batches in parallel on the current
+//! rayon pool (the caller's `ThreadPool::install`), collect results in index order and record
+//! them in that order; the result is bit-identical for any thread count, and a resumed run
+//! continues bit-identically.
+
+use std::{ops::ControlFlow, sync::Mutex};
+
+use anyhow::Context;
+use indicatif::ProgressBar;
+use monorail_anneal as anneal;
+use monorail_sensitivity as sensitivity;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::pipeline::{
+    checkpoint::CheckpointWriter,
+    config::{AnnealingConfig, SelectionConfig, SelectionMethod},
+    evaluations::{EvaluationRecord, Scores, Stage},
+    progress::Progress,
+};
+
+/// A model the driver optimises: full correction vector in, scores out.
+pub(crate) trait ScoredModel: Sync {
+    /// Why an evaluation failed (diverged run, bad metric …).
+    type Error: std::fmt::Display + Send;
+
+    /// Scores of the full correction vector `x` (one exponent per parameter). Must return an
+    /// error rather than non-finite scores.
+    fn evaluate(&self, x: &[f64]) -> Result<Scores, Self::Error>;
+}
+
+/// One parameter the driver may move, with its range of x.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct ParameterSpec {
+    /// Catalogue name, e.g. `front.air_spring.cz`.
+    pub(crate) name: String,
+    /// Lower bound of x.
+    pub(crate) x_min: f64,
+    /// Upper bound of x.
+    pub(crate) x_max: f64,
+}
+
+/// Names of the model outputs the Sobol step analyses.
+pub(crate) const OUTPUT_NAMES: [&str; 5] =
+    ["ob", "g1_sperling", "g2_wear", "g3_noise", "g4_stress"];
+
+/// Sobol indices of one output, per parameter (in parameter order).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct OutputIndices {
+    /// Output name (one of [`OUTPUT_NAMES`]).
+    pub(crate) output: String,
+    /// First-order Sᵢ.
+    pub(crate) first_order: Vec<f64>,
+    /// Bootstrap half-width of Sᵢ.
+    pub(crate) first_order_conf: Vec<f64>,
+    /// Total effect STᵢ.
+    pub(crate) total: Vec<f64>,
+    /// Bootstrap half-width of STᵢ.
+    pub(crate) total_conf: Vec<f64>,
+    /// Whether the convergence check (N/2 vs N, half-widths) passed.
+    pub(crate) converged: bool,
+}
+
+/// What the Sobol step found.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct SensitivitySummary {
+    /// Parameter names, in the order of the index vectors.
+    pub(crate) parameters: Vec<String>,
+    /// Indices of every output (the first, ob, drives the selection).
+    pub(crate) outputs: Vec<OutputIndices>,
+    /// Base sample N.
+    pub(crate) n_base: usize,
+    /// Model runs.
+    pub(crate) n_runs: usize,
+    /// Saltelli blocks dropped after failed runs.
+    pub(crate) n_dropped_blocks: usize,
+    /// Warnings (negative indices, no convergence), in words.
+    pub(crate) warnings: Vec<String>,
+}
+
+/// Everything the driver needs besides the model.
+pub(crate) struct DriverSettings<'a> {
+    /// The parameters (the model's full x, in order).
+    pub(crate) parameters: &'a [ParameterSpec],
+    /// `[selection]`.
+    pub(crate) selection: &'a SelectionConfig,
+    /// `[annealing]`.
+    pub(crate) annealing: &'a AnnealingConfig,
+    /// Master seed.
+    pub(crate) seed: u64,
+    /// Stop (resumably) after this many temperature levels.
+    pub(crate) stop_after_levels: Option<u32>,
+    /// Progress bars.
+    pub(crate) progress: &'a Progress,
+}
+
+/// A finished optimisation.
+#[derive(Debug, Clone)]
+pub(crate) struct Finished {
+    /// Indices of the selected parameters.
+    pub(crate) selection: Vec<usize>,
+    /// The Sobol step, if it ran.
+    pub(crate) sensitivity: Option<SensitivitySummary>,
+    /// The annealing report (best point in the selected coordinates, history per level).
+    pub(crate) report: anneal::MssaReport,
+    /// Every evaluation, in order.
+    pub(crate) records: Vec<EvaluationRecord>,
+    /// Index in `records` of the best evaluation: the optimiser's best, or the baseline if
+    /// that is better.
+    pub(crate) best_record: usize,
+}
+
+/// How a driver run ended.
+#[derive(Debug)]
+pub(crate) enum Outcome {
+    /// The optimisation finished.
+    Finished(Box<Finished>),
+    /// Stopped by `stop_after_levels` after this many levels; the checkpoint resumes it.
+    Stopped {
+        /// Completed levels.
+        levels: u32,
+    },
+}
+
+/// Where the annealing (re)starts.
+pub(crate) struct Start {
+    /// Indices of the selected parameters.
+    pub(crate) selection: Vec<usize>,
+    /// The Sobol step's summary.
+    pub(crate) sensitivity: Option<SensitivitySummary>,
+    /// Records so far (the Sobol step's, and the annealing's up to the checkpoint).
+    pub(crate) records: Vec<EvaluationRecord>,
+    /// The optimiser state at the checkpoint (None: start the annealing afresh).
+    pub(crate) state: Option<anneal::MssaState>,
+}
+
+/// Evaluates rows of full x in parallel (current pool), in order.
+fn evaluate_rows<M: ScoredModel>(model: &M, rows: &[Vec<f64>]) -> Vec<Result<Scores, String>> {
+    rows.par_iter().map(|x| model.evaluate(x).map_err(|err| err.to_string())).collect()
+}
+
+fn record(stage: Stage, x: Vec<f64>, result: &Result<Scores, String>) -> EvaluationRecord {
+    match result {
+        Ok(scores) => EvaluationRecord { stage, x, scores: Some(*scores), error: None },
+        Err(message) => EvaluationRecord { stage, x, scores: None, error: Some(message.clone()) },
+    }
+}
+
+/// The Sobol step's model: the catalogue's unit cube → [ob, g₁ … g₄], recording each run.
+struct SobolModel<'a, M> {
+    model: &'a M,
+    log: Mutex<Vec<EvaluationRecord>>,
+    bar: ProgressBar,
+}
+
+impl<M: ScoredModel> sensitivity::BatchEvaluator for SobolModel<'_, M> {
+    type Error = String;
+
+    fn n_outputs(&self) -> usize {
+        OUTPUT_NAMES.len()
+    }
+
+    fn evaluate(&self, params: &[f64], outputs: &mut [f64]) -> Result<(), String> {
+        let scores = self.model.evaluate(params).map_err(|err| err.to_string())?;
+        outputs[0] = scores.ob;
+        outputs[1..].copy_from_slice(&scores.g);
+        Ok(())
+    }
+
+    fn evaluate_batch(
+        &self,
+        inputs: &[f64],
+        n_params: usize,
+        outputs: &mut [f64],
+    ) -> Vec<Result<(), String>> {
+        let rows: Vec<Vec<f64>> = inputs.chunks_exact(n_params).map(<[f64]>::to_vec).collect();
+        let results = evaluate_rows(self.model, &rows);
+        let mut log = self.log.lock().expect("invariant: no evaluation panicked");
+        let mut out = Vec::with_capacity(rows.len());
+        for ((x, result), row_out) in
+            rows.into_iter().zip(results).zip(outputs.chunks_exact_mut(OUTPUT_NAMES.len()))
+        {
+            log.push(record(Stage::Sensitivity, x, &result));
+            out.push(result.map(|scores| {
+                row_out[0] = scores.ob;
+                row_out[1..].copy_from_slice(&scores.g);
+            }));
+        }
+        self.bar.inc(out.len() as u64);
+        out
+    }
+}
+
+/// Evaluates the baseline (x = 0), the first record of every run: the optimiser's result is
+/// never worse than it (ob ≤ 1).
+pub(crate) fn baseline<M: ScoredModel>(
+    model: &M,
+    settings: &DriverSettings<'_>,
+) -> anyhow::Result<EvaluationRecord> {
+    let x = vec![0.0; settings.parameters.len()];
+    let scores = model
+        .evaluate(&x)
+        .map_err(|err| anyhow::anyhow!("the baseline vehicle (x = 0) failed: {err}"))?;
+    Ok(EvaluationRecord { stage: Stage::Baseline, x, scores: Some(scores), error: None })
+}
+
+/// Runs the selection step: the given names, or Sobol over every parameter, top k by the
+/// total effect on ob. Returns the selection, the summary and the records of the Sobol runs.
+pub(crate) fn select<M: ScoredModel>(
+    model: &M,
+    settings: &DriverSettings<'_>,
+) -> anyhow::Result<(Vec<usize>, Option<SensitivitySummary>, Vec<EvaluationRecord>)> {
+    let sel = settings.selection;
+    let params = settings.parameters;
+    match sel.method {
+        SelectionMethod::Given => {
+            let selection =
+                sel.parameters
+                    .iter()
+                    .map(|name| {
+                        params.iter().position(|p| &p.name == name).with_context(|| {
+                            format!("selected parameter `{name}` is not in the list")
+                        })
+                    })
+                    .collect::<anyhow::Result<Vec<_>>>()?;
+            Ok((selection, None, Vec::new()))
+        }
+        SelectionMethod::Sobol => {
+            let space = sensitivity::ParameterSpace::uniform(
+                params.iter().map(|p| (p.name.clone(), p.x_min, p.x_max)),
+            )
+            .context("building the Sobol parameter space")?;
+            let layout = sensitivity::DesignLayout::new(sel.samples, params.len(), false)
+                .context("sizing the Saltelli design")?;
+            let n_runs = layout.n_rows();
+            tracing::info!(
+                "sensitivity: Sobol over {} parameters, N = {}, {n_runs} runs",
+                params.len(),
+                sel.samples
+            );
+            let sobol = SobolModel {
+                model,
+                log: Mutex::new(Vec::with_capacity(n_runs)),
+                bar: settings.progress.bar(n_runs as u64, "sensitivity"),
+            };
+            let run_config = sensitivity::RunConfig {
+                design: sensitivity::DesignConfig {
+                    n_base: sel.samples,
+                    second_order: false,
+                    sequence: sensitivity::SobolConfig {
+                        skip: 0,
+                        scrambling: sensitivity::Scrambling::LinearMatrixShift {
+                            seed: settings.seed,
+                        },
+                        resolution_bits: 32,
+                    },
+                },
+                evaluation: sensitivity::EvaluationConfig {
+                    failure_policy: if sel.drop_failed {
+                        sensitivity::FailurePolicy::DropBlock
+                    } else {
+                        sensitivity::FailurePolicy::Fail
+                    },
+                    parallelism: sensitivity::Parallelism::CurrentPool,
+                },
+                analysis: sensitivity::AnalysisConfig {
+                    n_resamples: sel.resamples,
+                    conf_level: sel.conf_level,
+                    seed: settings.seed,
+                    second_order: false,
+                    parallelism: sensitivity::Parallelism::CurrentPool,
+                    convergence: sensitivity::ConvergenceCriteria {
+                        max_change: 0.05,
+                        max_conf: 0.1,
+                    },
+                },
+            };
+            let report = sensitivity::run(&sobol, &space, &run_config, &mut ())
+                .map_err(|err| anyhow::anyhow!("sensitivity step failed: {err}"))?;
+            sobol.bar.finish();
+            let primary = &report.analysis.outputs[0].indices;
+            let selection =
+                sensitivity::select(primary, sensitivity::SelectionRule::TopK(sel.top_k))
+                    .context("selecting the top-k parameters")?
+                    .param_indices;
+            let summary = SensitivitySummary {
+                parameters: params.iter().map(|p| p.name.clone()).collect(),
+                outputs: report
+                    .analysis
+                    .outputs
+                    .iter()
+                    .zip(OUTPUT_NAMES)
+                    .map(|(o, name)| OutputIndices {
+                        output: name.to_owned(),
+                        first_order: o.indices.first_order.clone(),
+                        first_order_conf: o.indices.first_order_conf.clone(),
+                        total: o.indices.total.clone(),
+                        total_conf: o.indices.total_conf.clone(),
+                        converged: o.convergence.converged,
+                    })
+                    .collect(),
+                n_base: sel.samples,
+                n_runs,
+                n_dropped_blocks: report.dropped.len(),
+                warnings: report.analysis.warnings.iter().map(|w| format!("{w:?}")).collect(),
+            };
+            let names: Vec<&str> = selection.iter().map(|&i| params[i].name.as_str()).collect();
+            tracing::info!("sensitivity: selected {}", names.join(", "));
+            let records = sobol.log.into_inner().expect("invariant: no evaluation panicked");
+            Ok((selection, Some(summary), records))
+        }
+    }
+}
+
+/// The annealing problem: the selected coordinates, the rest at 0; every evaluation recorded.
+struct Recording<'a, M> {
+    model: &'a M,
+    bounds: anneal::Bounds,
+    selection: &'a [usize],
+    n_params: usize,
+    log: Mutex<Vec<EvaluationRecord>>,
+    bar: ProgressBar,
+}
+
+impl<M: ScoredModel> Recording<'_, M> {
+    fn full_x(&self, x: &[f64]) -> Vec<f64> {
+        let mut full = vec![0.0; self.n_params];
+        for (&idx, &value) in self.selection.iter().zip(x) {
+            full[idx] = value;
+        }
+        full
+    }
+}
+
+impl<M: ScoredModel> anneal::Problem for Recording<'_, M> {
+    type Error = String;
+
+    fn bounds(&self) -> &anneal::Bounds {
+        &self.bounds
+    }
+
+    fn evaluate(&self, x: &[f64]) -> Result<f64, String> {
+        self.model.evaluate(&self.full_x(x)).map(|s| s.ob).map_err(|err| err.to_string())
+    }
+
+    fn evaluate_batch(
+        &self,
+        points: &[f64],
+        out: &mut [Result<f64, String>],
+        _parallelism: anneal::Parallelism,
+    ) {
+        // The driver runs the optimiser with `CurrentPool` inside the caller's pool.
+        let dim = self.bounds.dim();
+        let rows: Vec<Vec<f64>> = points.chunks_exact(dim).map(|x| self.full_x(x)).collect();
+        let results = evaluate_rows(self.model, &rows);
+        let mut log = self.log.lock().expect("invariant: no evaluation panicked");
+        for ((x, result), slot) in rows.into_iter().zip(results).zip(out.iter_mut()) {
+            log.push(record(Stage::Annealing, x, &result));
+            *slot = result.map(|s| s.ob);
+        }
+        self.bar.inc(out.len() as u64);
+    }
+}
+
+/// Progress, logs, checkpoints and the resumable stop.
+struct DriverObserver<'a> {
+    log: &'a Mutex<Vec<EvaluationRecord>>,
+    checkpoint: Option<&'a mut CheckpointWriter>,
+    stop_after_levels: Option<u32>,
+    bar: ProgressBar,
+    failure: Option<anyhow::Error>,
+    stopped_at: Option<u32>,
+    n_invalid: u64,
+}
+
+impl anneal::Observer<String> for DriverObserver<'_> {
+    fn on_invalid(&mut self, event: anneal::InvalidPoint<'_, String>) {
+        self.n_invalid += 1;
+        let reason = match event.failure {
+            anneal::Failure::Error(message) => message,
+            anneal::Failure::NonFinite(value) => format!("non-finite objective {value}"),
+        };
+        // The first few in full; later ones only at debug level (they are all in the records).
+        if self.n_invalid <= 5 {
+            tracing::warn!(
+                "evaluation {} (chain {}) rejected: {reason}",
+                event.n_evaluations,
+                event.source_idx
+            );
+        } else {
+            tracing::debug!("evaluation {} rejected: {reason}", event.n_evaluations);
+        }
+    }
+
+    fn on_new_best(&mut self, event: anneal::NewBest<'_>) {
+        self.bar.set_message(format!("best ob {:.4}", event.value));
+        tracing::debug!(
+            "new best ob = {:.6} (chain {}, {} evaluations)",
+            event.value,
+            event.source_idx,
+            event.n_evaluations
+        );
+    }
+
+    fn on_level(&mut self, record: &anneal::LevelRecord) -> ControlFlow<()> {
+        let acceptance: Vec<String> =
+            record.chains.iter().map(|c| format!("{:.2}", c.acceptance_ratio)).collect();
+        tracing::info!(
+            "level {:>3}: T = {:.3e}, best ob = {:.5}, acceptance [{}], {} evaluations",
+            record.level_idx,
+            record.temperature,
+            record.best_value,
+            acceptance.join(", "),
+            record.n_evaluations
+        );
+        ControlFlow::Continue(())
+    }
+
+    fn on_checkpoint(&mut self, state: &anneal::MssaState) -> ControlFlow<()> {
+        if let Some(writer) = self.checkpoint.as_deref_mut() {
+            let log = self.log.lock().expect("invariant: no evaluation panicked");
+            if let Err(err) = writer.write(&log, Some(state)) {
+                self.failure = Some(err.context("writing the checkpoint"));
+                return ControlFlow::Break(());
+            }
+        }
+        let levels = state.level_idx();
+        if self.stop_after_levels.is_some_and(|k| levels >= k) && state.trial_idx() == 0 {
+            self.stopped_at = Some(levels);
+            return ControlFlow::Break(());
+        }
+        ControlFlow::Continue(())
+    }
+}
+
+/// Runs (or resumes) the annealing from `start` and finishes the run.
+pub(crate) fn anneal_stage<M: ScoredModel>(
+    model: &M,
+    settings: &DriverSettings<'_>,
+    start: Start,
+    checkpoint: Option<&mut CheckpointWriter>,
+) -> anyhow::Result<Outcome> {
+    let Start { selection, sensitivity, records, state } = start;
+    let params = settings.parameters;
+    let lower: Vec<f64> = selection.iter().map(|&i| params[i].x_min).collect();
+    let upper: Vec<f64> = selection.iter().map(|&i| params[i].x_max).collect();
+    let bounds = anneal::Bounds::new(lower, upper).context("building the search box")?;
+    let config = settings.annealing.to_mssa(selection.len(), settings.seed);
+    let planned = settings.annealing.planned_evaluations();
+    let n_before = records.iter().filter(|r| r.stage == Stage::Annealing).count() as u64;
+    let bar = settings.progress.bar(planned.max(n_before), "annealing");
+    bar.set_position(n_before);
+    let n_records_before = records.len();
+    let problem = Recording {
+        model,
+        bounds,
+        selection: &selection,
+        n_params: params.len(),
+        log: Mutex::new(records),
+        bar: bar.clone(),
+    };
+    let mut observer = DriverObserver {
+        log: &problem.log,
+        checkpoint,
+        stop_after_levels: settings.stop_after_levels,
+        bar: bar.clone(),
+        failure: None,
+        stopped_at: None,
+        n_invalid: 0,
+    };
+    tracing::info!(
+        "annealing: {} parameters, {} chains, up to {planned} evaluations{}",
+        selection.len(),
+        config.n_starts,
+        if n_records_before > 0 && state.is_some() { " (resumed)" } else { "" }
+    );
+    let result = match state {
+        Some(state) => anneal::resume(&problem, state, &mut observer),
+        None => anneal::minimise(&problem, &config, &mut observer),
+    };
+    let failure = observer.failure.take();
+    let stopped_at = observer.stopped_at;
+    drop(observer);
+    if let Some(err) = failure {
+        return Err(err);
+    }
+    let report = result.context("annealing failed")?;
+    if let Some(levels) = stopped_at {
+        bar.abandon_with_message(format!("stopped after {levels} levels"));
+        return Ok(Outcome::Stopped { levels });
+    }
+    bar.finish_with_message(format!("best ob {:.4}", report.best_value));
+    let records = problem.log.into_inner().expect("invariant: no evaluation panicked");
+    let best_full = {
+        let mut full = vec![0.0; params.len()];
+        for (&idx, &value) in selection.iter().zip(&report.best_x) {
+            full[idx] = value;
+        }
+        full
+    };
+    let best_record = records
+        .iter()
+        .position(|r| {
+            r.stage == Stage::Annealing
+                && r.x == best_full
+                && r.scores.is_some_and(|s| s.ob == report.best_value)
+        })
+        .context("the optimiser's best point is not among the recorded evaluations")?;
+    // The baseline stays the answer when nothing better was found.
+    let best_record = match records.iter().position(|r| r.stage == Stage::Baseline) {
+        Some(b) if records[b].scores.is_some_and(|s| s.ob < report.best_value) => b,
+        _ => best_record,
+    };
+    Ok(Outcome::Finished(Box::new(Finished {
+        selection,
+        sensitivity,
+        report,
+        records,
+        best_record,
+    })))
+}

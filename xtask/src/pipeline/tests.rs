@@ -1,0 +1,319 @@
+//! Unit tests of the pipeline plumbing: field location, config presets and validation, the
+//! Pareto set, and the generic driver on an analytic model (determinism across thread counts,
+//! stop and resume bit-identical to an uninterrupted run, failed evaluations never best).
+
+use std::path::{Path, PathBuf};
+
+use super::{
+    checkpoint::{self, CheckpointWriter},
+    config::{self, PresetName, SelectionMethod},
+    driver::{self, DriverSettings, Outcome, ParameterSpec, ScoredModel, Start},
+    evaluations::{EvaluationRecord, Scores, Stage, pareto_front},
+    input::locate_field,
+    progress::Progress,
+};
+use monorail_dynamics::vehicle::ParameterCatalogue;
+
+/// A fresh, empty scratch directory for one test (under the system temp dir).
+fn scratch_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("monorail-xtask-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("creating a scratch directory");
+    dir
+}
+
+#[test]
+fn locates_fields_in_tables_dotted_keys_and_arrays() {
+    let text = "seed = 1\n[annealing]\ncooling_factor = 0.9\nstep.initial_scale = 0.1\n\
+                [selection]\nparameters = [\"a\"]\n[[parameter]]\nx_min = 0\n[[parameter]]\n\
+                x_min = 1\n[selection.bounds]\n\"front.air_spring.cz\" = [0.1, 0.0]\n";
+    assert_eq!(locate_field(text, "seed"), Some(1));
+    assert_eq!(locate_field(text, "annealing.cooling_factor"), Some(3));
+    assert_eq!(locate_field(text, "annealing.step.initial_scale"), Some(4));
+    assert_eq!(locate_field(text, "selection.parameters"), Some(6));
+    assert_eq!(locate_field(text, "parameter[0].x_min"), Some(8));
+    assert_eq!(locate_field(text, "parameter[1].x_min"), Some(10));
+    assert_eq!(locate_field(text, "selection.bounds.front.air_spring.cz"), Some(12));
+    assert_eq!(locate_field(text, "annealing.trials_per_level"), None);
+}
+
+#[test]
+fn both_presets_are_valid_and_the_quick_one_is_the_fixture() {
+    let catalogue = ParameterCatalogue::safege_default();
+    let source = config::ConfigSource { path: None, text: String::new() };
+    for name in [PresetName::Quick, PresetName::Paper] {
+        let preset = config::preset(name);
+        config::validate(&preset, &source, &catalogue).expect("preset validates");
+    }
+    let quick = config::preset(PresetName::Quick);
+    assert_eq!(quick.selection.method, SelectionMethod::Sobol);
+    assert_eq!(quick.selection.top_k, 14);
+    // The given list (used with method = "given") is the paper's 14.
+    assert_eq!(quick.selection.parameters, config::PAPER_SELECTION.map(String::from).to_vec());
+    assert_eq!(quick.annealing.planned_evaluations(), 2424);
+    let paper = config::preset(PresetName::Paper);
+    // METHOD §6: T_i = 100, T_e = 0.01, C_l = 0.9, L_k = 100, n = 5.
+    let mssa = paper.annealing.to_mssa(14, 0);
+    assert_eq!(mssa.n_starts, 5);
+    assert_eq!(mssa.cooling_factor, 0.9);
+    assert_eq!(mssa.trials_per_level, 100);
+    assert_eq!(mssa.initial_temperature, monorail_anneal::InitialTemperature::Fixed(100.0));
+    assert_eq!(mssa.final_temperature, monorail_anneal::FinalTemperature::Fixed(0.01));
+    // 88 levels (100·0.9^87 ≥ 0.01 > 100·0.9^88) × 100 trials × 5 chains + 5 starts.
+    assert_eq!(paper.annealing.planned_evaluations(), 5 + 88 * 100 * 5);
+}
+
+fn load_text(name: &str, text: &str) -> anyhow::Result<config::OptimiseConfig> {
+    let dir = scratch_dir(name);
+    let path = dir.join("optimise.toml");
+    std::fs::write(&path, text).expect("writing a test config");
+    let (config, source) = config::load(Some(&path), None, None)?;
+    config::validate(&config, &source, &ParameterCatalogue::safege_default())?;
+    Ok(config)
+}
+
+#[test]
+fn a_partial_file_overrides_only_its_fields() {
+    let config = load_text("partial", "preset = \"paper\"\n[annealing]\nn_starts = 3\n").unwrap();
+    let paper = config::preset(PresetName::Paper);
+    assert_eq!(config.annealing.n_starts, 3);
+    assert_eq!(config.annealing.trials_per_level, paper.annealing.trials_per_level);
+    assert_eq!(config.selection, paper.selection);
+}
+
+#[test]
+fn bad_config_fields_are_named_with_their_line() {
+    let cases: [(&str, &str, &[&str]); 6] = [
+        ("unknown", "[annealing]\nn_stars = 3\n", &["line 2", "n_stars"]),
+        ("syntax", "seed = \n", &["line 1"]),
+        ("speed", "[simulation]\nspeed_kmh = -5.0\n", &["line 2", "simulation.speed_kmh"]),
+        ("duration", "[simulation]\n\nduration_s = -1.0\n", &["line 3", "duration_s"]),
+        (
+            "bounds",
+            "[selection.bounds]\n\"front.air_spring.cz\" = [0.2, -0.2]\n",
+            &["line 2", "front.air_spring.cz", "below"],
+        ),
+        (
+            "name",
+            "[selection]\nparameters = [\"front.air_sprng.cz\"]\n",
+            &["line 2", "unknown parameter", "front.air_spring.cz"],
+        ),
+    ];
+    for (name, text, needles) in cases {
+        let err = load_text(name, text).expect_err(name);
+        let message = format!("{err:#}");
+        assert!(crate::output::is_input_error(&err), "{name}: not an input error: {message}");
+        assert!(message.contains("optimise.toml"), "{name}: no file name in: {message}");
+        for needle in needles {
+            assert!(message.contains(needle), "{name}: `{needle}` missing in: {message}");
+        }
+    }
+}
+
+fn record_with(g: [f64; 4]) -> EvaluationRecord {
+    EvaluationRecord {
+        stage: Stage::Annealing,
+        x: vec![0.0],
+        scores: Some(Scores { g, ob: g.iter().sum::<f64>() / 4.0 }),
+        error: None,
+    }
+}
+
+#[test]
+fn pareto_front_keeps_exactly_the_non_dominated_points() {
+    let mut records = vec![
+        record_with([1.0, 1.0, 1.0, 1.0]),  // 0: dominated by 1
+        record_with([0.9, 1.0, 1.0, 1.0]),  // 1: front
+        record_with([1.0, 0.5, 1.0, 1.2]),  // 2: front (best g2)
+        record_with([0.9, 1.0, 1.0, 1.0]),  // 3: duplicate of 1, dropped
+        record_with([2.0, 2.0, 0.1, 2.0]),  // 4: front (best g3)
+        record_with([0.9, 1.0, 1.0, 0.99]), // 5: front, dominates 1 and 3
+    ];
+    records.push(EvaluationRecord {
+        stage: Stage::Annealing,
+        x: vec![0.0],
+        scores: None,
+        error: Some("diverged".into()),
+    });
+    assert_eq!(pareto_front(&records), vec![2, 4, 5]);
+    // Brute force: a point is on the front iff no other valid point dominates it.
+    let front = pareto_front(&records);
+    for (i, r) in records.iter().enumerate() {
+        let Some(s) = r.scores else { continue };
+        let dominated = records.iter().filter_map(|o| o.scores).any(|o| {
+            o.g.iter().zip(&s.g).all(|(a, b)| a <= b) && o.g.iter().zip(&s.g).any(|(a, b)| a < b)
+        });
+        let duplicate_of_earlier =
+            records[..i].iter().any(|o| o.scores.is_some_and(|o| o.g == s.g));
+        assert_eq!(front.contains(&i), !dominated && !duplicate_of_earlier, "record {i}");
+    }
+}
+
+/// An analytic model with separable quadratic metrics, g(0) = 1, minimum inside the box, and a
+/// "diverging" corner (x₀ > 0.35) that returns an error.
+struct Quadratic;
+
+impl Quadratic {
+    const CENTRES: [[f64; 4]; 4] = [
+        [0.3, -0.2, 0.1, 0.0],
+        [0.1, 0.2, -0.3, 0.25],
+        [-0.2, 0.0, 0.2, -0.1],
+        [0.0, 0.1, 0.0, 0.3],
+    ];
+}
+
+impl ScoredModel for Quadratic {
+    type Error = String;
+
+    fn evaluate(&self, x: &[f64]) -> Result<Scores, String> {
+        if x[0] > 0.35 {
+            return Err(format!("diverged at x0 = {}", x[0]));
+        }
+        let mut g = [0.0; 4];
+        for (i, g_i) in g.iter_mut().enumerate() {
+            let centre = Self::CENTRES[i];
+            let at = |x: &[f64]| -> f64 {
+                1.0 + x.iter().enumerate().map(|(j, v)| (v - centre[j % 4]).powi(2)).sum::<f64>()
+            };
+            *g_i = at(x) / at(&vec![0.0; x.len()]);
+        }
+        Ok(Scores { g, ob: g.iter().sum::<f64>() * 0.25 })
+    }
+}
+
+fn parameters(n: usize) -> Vec<ParameterSpec> {
+    (0..n).map(|i| ParameterSpec { name: format!("p{i}"), x_min: -0.5, x_max: 0.5 }).collect()
+}
+
+fn small_config(method: SelectionMethod) -> config::OptimiseConfig {
+    let mut c = config::preset(PresetName::Quick);
+    c.selection.method = method;
+    c.selection.parameters = vec!["p0".into(), "p2".into(), "p3".into()];
+    c.selection.samples = 16;
+    c.selection.top_k = 3;
+    c.selection.resamples = 20;
+    c.annealing.n_starts = 3;
+    c.annealing.probe_trials = 3;
+    c.annealing.trials_per_level = 8;
+    c.annealing.cooling_factor = 0.6;
+    c.annealing.max_evaluations = 400;
+    c
+}
+
+/// Runs the driver in a private pool of `threads` threads, as `optimise --threads` does.
+fn run_driver(
+    config: &config::OptimiseConfig,
+    threads: usize,
+    checkpoint_dir: Option<&Path>,
+    stop_after_levels: Option<u32>,
+    resume: bool,
+) -> Outcome {
+    let params = parameters(6);
+    let progress = Progress::init(true);
+    let settings = DriverSettings {
+        parameters: &params,
+        selection: &config.selection,
+        annealing: &config.annealing,
+        seed: config.seed,
+        stop_after_levels,
+        progress: &progress,
+    };
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    pool.install(|| {
+        let mut writer = checkpoint_dir.map(|dir| CheckpointWriter::new(dir, 0, 0));
+        let start = if resume {
+            let dir = checkpoint_dir.unwrap();
+            let meta: checkpoint::Meta<(), driver::SensitivitySummary> =
+                checkpoint::read_meta(dir).unwrap();
+            let (state, records) = checkpoint::read_state(dir).unwrap();
+            writer = Some(CheckpointWriter::new(dir, state.n_chunks, state.n_records));
+            Start {
+                selection: meta.selection,
+                sensitivity: meta.sensitivity,
+                records,
+                state: state.mssa,
+            }
+        } else {
+            let mut records = vec![driver::baseline(&Quadratic, &settings).unwrap()];
+            let (selection, sensitivity, sobol) = driver::select(&Quadratic, &settings).unwrap();
+            records.extend(sobol);
+            if let Some(w) = writer.as_mut() {
+                w.write_meta(&(), &selection, sensitivity.as_ref()).unwrap();
+                w.write(&records, None).unwrap();
+            }
+            Start { selection, sensitivity, records, state: None }
+        };
+        driver::anneal_stage(&Quadratic, &settings, start, writer.as_mut()).unwrap()
+    })
+}
+
+fn finished(outcome: Outcome) -> driver::Finished {
+    match outcome {
+        Outcome::Finished(f) => *f,
+        Outcome::Stopped { levels } => panic!("stopped after {levels} levels"),
+    }
+}
+
+#[test]
+fn driver_is_identical_on_one_and_two_threads_and_keeps_every_evaluation() {
+    for method in [SelectionMethod::Given, SelectionMethod::Sobol] {
+        let config = small_config(method);
+        let one = finished(run_driver(&config, 1, None, None, false));
+        let two = finished(run_driver(&config, 2, None, None, false));
+        assert_eq!(one.records, two.records, "{method:?}");
+        assert_eq!(one.report, two.report, "{method:?}");
+        assert_eq!(one.selection, two.selection);
+        // The baseline comes first and scores exactly ob = 1 (Eqs. 33–37: g(0) = 1).
+        assert_eq!(one.records[0].stage, Stage::Baseline);
+        assert_eq!(one.records[0].scores.unwrap().ob, 1.0);
+        let n_anneal = one.records.iter().filter(|r| r.stage == Stage::Annealing).count() as u64;
+        assert_eq!(n_anneal, one.report.stats.n_evaluations, "every annealing evaluation kept");
+        let best = &one.records[one.best_record];
+        assert_eq!(best.scores.unwrap().ob, one.report.best_value);
+        assert!(best.error.is_none());
+        // The failing corner was visited, counted, and never became the best.
+        let n_failed = one.records.iter().filter(|r| r.error.is_some()).count();
+        assert!(n_failed > 0, "{method:?}: the diverging corner was never sampled");
+        assert!(one.report.best_value < 1.0, "{method:?}: no improvement over the baseline");
+        if method == SelectionMethod::Sobol {
+            let s = one.sensitivity.as_ref().unwrap();
+            assert_eq!(s.n_runs, 16 * 8);
+            assert_eq!(
+                one.records.iter().filter(|r| r.stage == Stage::Sensitivity).count(),
+                16 * 8
+            );
+        }
+    }
+}
+
+#[test]
+fn stop_and_resume_gives_the_uninterrupted_result() {
+    let config = small_config(SelectionMethod::Sobol);
+    let reference = finished(run_driver(&config, 2, None, None, false));
+    assert!(reference.report.history.len() > 3, "too few levels to interrupt");
+    let dir = scratch_dir("resume");
+    match run_driver(&config, 2, Some(&dir), Some(2), false) {
+        Outcome::Stopped { levels } => assert_eq!(levels, 2),
+        Outcome::Finished(_) => panic!("the run did not stop"),
+    }
+    // Resume on a different thread count: still identical.
+    let resumed = finished(run_driver(&config, 1, Some(&dir), None, true));
+    assert_eq!(resumed.records, reference.records);
+    assert_eq!(resumed.report, reference.report);
+    assert_eq!(resumed.best_record, reference.best_record);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_documented_example_config_is_valid() {
+    let doc =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/config.md"))
+            .expect("reading docs/config.md");
+    let start = doc.find("```toml\n").expect("docs/config.md has a TOML example") + 8;
+    let example = &doc[start..start + doc[start..].find("```").expect("closed block")];
+    let config = load_text("docs-example", example).expect("the documented example validates");
+    assert_eq!(config.simulation.track_seeds, vec![1, 2, 3]);
+    assert_eq!(config.selection.bounds["front.air_spring.cz"], [-0.3, 0.3]);
+    // Fields the example does not set come from the quick preset.
+    assert_eq!(config.annealing.n_starts, config::preset(PresetName::Quick).annealing.n_starts);
+}

@@ -1,0 +1,185 @@
+//! The vehicle objective adapter: correction exponents x (Eq. 21) → vehicle runs on the common
+//! track(s) → [`PerformanceReport`]s → g₁…g₄ and ob (Eqs. 33–37) against the baseline runs.
+//!
+//! Common random numbers: every evaluation of one optimisation, calibration or sensitivity run
+//! drives on the same irregularity realisation(s) — the track seeds fixed when the objective is
+//! built — so differences in ob come from the parameters, not from the track draw. With several
+//! track seeds, each gᵢ is the mean over the seeds of that seed's ratio to its own baseline, and
+//! ob = Σwᵢgᵢ of those means (Eq. 37 stays exact for the reported values).
+
+use monorail_dynamics::vehicle::{ParamId, VehicleDescription, run_case};
+use monorail_metrics::{
+    MetricsConfig, MetricsWorkspace, Objective, PerformanceReport, SensorAggregation,
+};
+use rayon::prelude::*;
+
+use crate::pipeline::{
+    config::{SensorChoice, SimulationConfig},
+    driver::ScoredModel,
+    evaluations::Scores,
+    vehicle_run::evaluate_run_output,
+};
+
+/// Converts km/h to m/s.
+pub(crate) fn kmh_to_m_per_s(speed_kmh: f64) -> f64 {
+    speed_kmh / 3.6
+}
+
+/// The metrics aggregation of a sensor choice (the run's sensors are front, centre, rear).
+pub(crate) fn sensor_aggregation(choice: SensorChoice) -> SensorAggregation {
+    match choice {
+        SensorChoice::Maximum => SensorAggregation::Maximum,
+        SensorChoice::Mean => SensorAggregation::Mean,
+        SensorChoice::Front => SensorAggregation::Point(0),
+        SensorChoice::Centre => SensorAggregation::Point(1),
+        SensorChoice::Rear => SensorAggregation::Point(2),
+    }
+}
+
+/// The project's metrics options with the chosen sensor aggregation.
+pub(crate) fn metrics_config(choice: SensorChoice) -> MetricsConfig {
+    MetricsConfig {
+        sensor_aggregation: sensor_aggregation(choice),
+        ..MetricsConfig::project_default()
+    }
+}
+
+/// Applies the `[simulation]` overrides (speed, duration, transient) to a description.
+pub(crate) fn apply_simulation(description: &mut VehicleDescription, sim: &SimulationConfig) {
+    if let Some(v) = sim.speed_kmh {
+        description.run.speed_m_per_s = kmh_to_m_per_s(v);
+    }
+    if let Some(t) = sim.duration_s {
+        description.run.duration_s = t;
+    }
+    if let Some(t) = sim.transient_s {
+        description.run.transient_s = t;
+    }
+}
+
+/// `description` with the corrections `x` (one exponent per entry of `ids`; 0 leaves a value
+/// bit-identical) and the irregularity seed `track_seed`.
+pub(crate) fn corrected(
+    description: &VehicleDescription,
+    ids: &[ParamId],
+    x: &[f64],
+    track_seed: u64,
+) -> anyhow::Result<VehicleDescription> {
+    let corrections: Vec<(ParamId, f64)> = ids.iter().copied().zip(x.iter().copied()).collect();
+    let mut out = description.clone();
+    out.vehicle = description.vehicle.with_corrections(&corrections)?;
+    out.irregularity.seed = track_seed;
+    Ok(out)
+}
+
+/// Runs one description and evaluates every metric (a fresh metrics workspace per call: a
+/// workspace is cheap next to a run).
+pub(crate) fn simulate_report(
+    description: &VehicleDescription,
+    metrics: &MetricsConfig,
+) -> anyhow::Result<PerformanceReport> {
+    let output = run_case(description)?;
+    let mut workspace = MetricsWorkspace::new(metrics)?;
+    Ok(evaluate_run_output(&output, &mut workspace)?)
+}
+
+/// The optimisation objective over the full catalogue x.
+#[derive(Debug, Clone)]
+pub(crate) struct VehicleObjective {
+    base: VehicleDescription,
+    ids: Vec<ParamId>,
+    track_seeds: Vec<u64>,
+    metrics: MetricsConfig,
+    objective: Objective,
+    baselines: Vec<PerformanceReport>,
+}
+
+impl VehicleObjective {
+    /// Builds the objective and runs the baseline (x = 0) on every track seed, in parallel on
+    /// the current pool. A diverging baseline is an error.
+    pub(crate) fn new(
+        base: VehicleDescription,
+        ids: Vec<ParamId>,
+        track_seeds: Vec<u64>,
+        metrics: MetricsConfig,
+        objective: Objective,
+    ) -> anyhow::Result<Self> {
+        let zeros = vec![0.0; ids.len()];
+        let baselines = track_seeds
+            .par_iter()
+            .map(|&seed| simulate_report(&corrected(&base, &ids, &zeros, seed)?, &metrics))
+            .collect::<anyhow::Result<Vec<_>>>()
+            .map_err(|err| err.context("baseline run failed"))?;
+        Ok(Self { base, ids, track_seeds, metrics, objective, baselines })
+    }
+
+    /// The base description (simulation overrides applied, no corrections).
+    pub(crate) fn base(&self) -> &VehicleDescription {
+        &self.base
+    }
+
+    /// The parameters of x, in order.
+    pub(crate) fn ids(&self) -> &[ParamId] {
+        &self.ids
+    }
+
+    /// The track seeds.
+    pub(crate) fn track_seeds(&self) -> &[u64] {
+        &self.track_seeds
+    }
+
+    /// The baseline reports, one per track seed.
+    pub(crate) fn baselines(&self) -> &[PerformanceReport] {
+        &self.baselines
+    }
+
+    /// The objective's weights.
+    pub(crate) fn objective(&self) -> &Objective {
+        &self.objective
+    }
+
+    /// The description at `x` on the first track seed (what `best_vehicle.toml` holds).
+    pub(crate) fn description_at(&self, x: &[f64]) -> anyhow::Result<VehicleDescription> {
+        corrected(&self.base, &self.ids, x, self.track_seeds[0])
+    }
+
+    /// The reports at `x`, one per track seed (sequentially: the parallelism is across points).
+    pub(crate) fn reports_at(&self, x: &[f64]) -> anyhow::Result<Vec<PerformanceReport>> {
+        self.track_seeds
+            .iter()
+            .map(|&seed| {
+                simulate_report(&corrected(&self.base, &self.ids, x, seed)?, &self.metrics)
+            })
+            .collect()
+    }
+
+    /// g₁…g₄ (means over the seeds of the ratios to each seed's baseline) and ob = Σwᵢgᵢ.
+    pub(crate) fn scores_of(&self, reports: &[PerformanceReport]) -> anyhow::Result<Scores> {
+        let mut g = [0.0; 4];
+        for (report, baseline) in reports.iter().zip(&self.baselines) {
+            let one = self.objective.evaluate(baseline, report)?;
+            for (sum, g_i) in g.iter_mut().zip(one.g) {
+                *sum += g_i;
+            }
+        }
+        let n = reports.len() as f64;
+        for g_i in &mut g {
+            *g_i /= n;
+        }
+        let ob = self.objective.weights().iter().zip(&g).map(|(w, g_i)| w * g_i).sum::<f64>();
+        anyhow::ensure!(
+            ob.is_finite() && g.iter().all(|v| v.is_finite()),
+            "non-finite objective (g = {g:?})"
+        );
+        Ok(Scores { g, ob })
+    }
+}
+
+impl ScoredModel for VehicleObjective {
+    type Error = anyhow::Error;
+
+    fn evaluate(&self, x: &[f64]) -> anyhow::Result<Scores> {
+        let reports = self.reports_at(x)?;
+        self.scores_of(&reports)
+    }
+}

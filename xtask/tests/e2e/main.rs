@@ -1,0 +1,7 @@
+//! End-to-end tests of the vehicle pipelines: the built `xtask` binary is run on tiny budgets
+//! and short simulations, and its output files are checked (issue 8's list).
+
+mod bad_input;
+mod calibrate;
+mod optimise;
+mod support;

@@ -1,0 +1,184 @@
+//! `optimise` end to end on a tiny budget: ob = Σwᵢgᵢ of its own g-values and ob ≤ 1,
+//! `simulate` on `best_vehicle.toml` reproduces the reported metrics, 1 and 2 threads give the
+//! same `result.json`, and a run stopped after k levels and resumed equals the uninterrupted one.
+
+use std::{path::PathBuf, sync::OnceLock};
+
+use crate::support::{expect_success, num, read, read_json, scratch, xtask};
+
+/// A tiny but complete run: 2 parameters, 2 chains, 4 temperature levels of 3 trials
+/// (C_l = 0.5 from T_i down to T_e = 0.1·T_i), 7 s simulations (5 s recorded: one GB/T 5599
+/// Sperling window). Weights deliberately unequal so Σwᵢgᵢ tests the weighting.
+const TINY: &str = r#"
+seed = 3
+[simulation]
+duration_s = 7.0
+transient_s = 2.0
+[objective]
+weights = [0.4, 0.3, 0.1, 0.2]
+[selection]
+method = "given"
+parameters = ["front.air_spring.cz", "front.guide_wheel.kr"]
+[annealing]
+n_starts = 2
+probe_trials = 1
+trials_per_level = 3
+cooling_factor = 0.5
+final_temperature = { ratio = 0.1 }
+max_evaluations = 0
+"#;
+
+/// The output directory of the reference run (2 threads, uninterrupted), run once.
+fn reference() -> &'static PathBuf {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let dir = scratch("optimise-reference");
+        std::fs::write(dir.join("tiny.toml"), TINY).unwrap();
+        let out = xtask(
+            &dir,
+            &["optimise", "--config", "tiny.toml", "--threads", "2", "--out", "out", "--quiet"],
+        );
+        expect_success(&out, "optimise (reference)");
+        dir.join("out")
+    })
+}
+
+#[test]
+fn result_is_consistent_and_never_worse_than_the_baseline() {
+    let out = reference();
+    let result = read_json(&out.join("result.json"));
+    let g: Vec<f64> = ["g1", "g2", "g3", "g4"].iter().map(|k| num(&result[k], k)).collect();
+    let w: Vec<f64> =
+        result["weights"].as_array().unwrap().iter().map(|v| num(v, "weight")).collect();
+    assert_eq!(w, vec![0.4, 0.3, 0.1, 0.2]);
+    let ob = num(&result["ob"], "ob");
+    // Eq. (37). The tool sums w·g in this order and JSON round-trips floats exactly, so the two
+    // agree to the last bit; 1e-15 only allows for a different association of the sum.
+    let weighted = w[0] * g[0] + w[1] * g[1] + w[2] * g[2] + w[3] * g[3];
+    assert!((ob - weighted).abs() <= 1e-15, "ob = {ob}, Σwg = {weighted}");
+    // The baseline (ob = 1 exactly) is evaluated first, so the best can only be as good or better.
+    assert!(ob <= 1.0, "ob = {ob} is worse than the baseline");
+    for (key, g_i) in ["sperling", "wear", "noise", "stress"].iter().zip(&g) {
+        let improvement = num(&result["improvement_percent"][key], key);
+        assert!((improvement - 100.0 * (1.0 - g_i)).abs() < 1e-12, "{key}: {improvement}");
+    }
+    // best_x names exactly the selected parameters, and the values follow k = 10^x k0.
+    let best_x = result["best_x"].as_object().unwrap();
+    assert_eq!(best_x.len(), 2);
+    for p in result["parameters"].as_array().unwrap() {
+        let x = num(&p["x"], "x");
+        let (before, after) = (num(&p["before"], "before"), num(&p["after"], "after"));
+        assert_eq!(num(&best_x[p["name"].as_str().unwrap()], "best_x"), x);
+        // Eq. (21): the tool multiplies k0 by 10^x (exactly 1 for x = 0), as here.
+        let factor = if x == 0.0 { 1.0 } else { 10f64.powf(x) };
+        assert_eq!(after, before * factor, "{p}");
+    }
+    // Every evaluation is in evaluations.csv; the Pareto set is a non-empty subset of it.
+    let evaluations = read(&out.join("evaluations.csv"));
+    let n_rows = evaluations.lines().count() - 1;
+    let run = read_json(&out.join("run.json"));
+    assert_eq!(n_rows as f64, num(&run["evaluations"]["total"], "total"));
+    // 1 baseline + 2 starts + 2 probes + 4 levels × 3 trials × 2 chains.
+    assert_eq!(n_rows, 1 + 2 + 2 + 4 * 3 * 2);
+    let pareto = read(&out.join("pareto.csv"));
+    let pareto_rows: Vec<&str> = pareto.lines().skip(1).collect();
+    assert!(!pareto_rows.is_empty() && pareto_rows.len() <= n_rows);
+    for row in &pareto_rows {
+        assert!(evaluations.contains(row), "pareto row not among the evaluations: {row}");
+    }
+    let history = read(&out.join("history.csv"));
+    assert_eq!(history.lines().count() - 1, 4 * 2, "one row per level and chain");
+    for svg in [
+        "objective_vs_inverse_temperature.svg",
+        "best_vs_inverse_temperature.svg",
+        "metrics_before_after.svg",
+        "sperling_before_after.svg",
+        "wear_before_after.svg",
+        "stress_before_after.svg",
+        "noise_before_after.svg",
+    ] {
+        assert!(read(&out.join(svg)).starts_with("<svg"), "{svg}");
+    }
+}
+
+#[test]
+fn simulate_on_best_vehicle_reproduces_the_reported_metrics() {
+    let out = reference();
+    let dir = out.parent().unwrap().join("resimulate");
+    let _ = std::fs::remove_dir_all(&dir);
+    let best = out.join("best_vehicle.toml");
+    let sim = xtask(
+        out.parent().unwrap(),
+        &["simulate", "--vehicle", best.to_str().unwrap(), "--out", "resimulate", "--quiet"],
+    );
+    expect_success(&sim, "simulate best_vehicle.toml");
+    let metrics = read_json(&dir.join("metrics.json"));
+    let result = read_json(&out.join("result.json"));
+    let after = &result["metrics_after"][0];
+    let perf = &metrics["performance"];
+    // The runs are deterministic (same description, seed, step and metrics): exact equality.
+    assert_eq!(perf["lateral_sperling"], after["lateral_sperling"]);
+    assert_eq!(perf["vertical_sperling"], after["vertical_sperling"]);
+    assert_eq!(perf["totals"]["sperling"], after["sperling_sum"]);
+    assert_eq!(perf["totals"]["wear_n_per_m2"], after["wear_n_per_m2"]);
+    assert_eq!(perf["totals"]["noise_db"], after["noise_db"]);
+    assert_eq!(perf["totals"]["stress_pa"], after["stress_pa"]);
+    for file in [
+        "timeseries.csv",
+        "acceleration_lateral.svg",
+        "acceleration_vertical.svg",
+        "spectrum_lateral.svg",
+    ] {
+        assert!(dir.join(file).exists(), "{file}");
+    }
+}
+
+#[test]
+fn one_and_two_threads_give_the_same_result() {
+    let reference = reference();
+    let dir = scratch("optimise-one-thread");
+    std::fs::write(dir.join("tiny.toml"), TINY).unwrap();
+    let out = xtask(
+        &dir,
+        &["optimise", "--config", "tiny.toml", "--threads", "1", "--out", "out", "--quiet"],
+    );
+    expect_success(&out, "optimise --threads 1");
+    // result.json holds no timings: it must be byte-identical.
+    for file in ["result.json", "evaluations.csv", "history.csv", "pareto.csv", "best_vehicle.toml"]
+    {
+        assert_eq!(read(&dir.join("out").join(file)), read(&reference.join(file)), "{file}");
+    }
+}
+
+#[test]
+fn stopped_and_resumed_run_equals_the_uninterrupted_one() {
+    let reference = reference();
+    let dir = scratch("optimise-resume");
+    std::fs::write(dir.join("tiny.toml"), TINY).unwrap();
+    let first = xtask(
+        &dir,
+        &[
+            "optimise",
+            "--config",
+            "tiny.toml",
+            "--threads",
+            "2",
+            "--out",
+            "out",
+            "--stop-after-levels",
+            "2",
+            "--quiet",
+        ],
+    );
+    let stdout = expect_success(&first, "optimise --stop-after-levels 2");
+    assert!(stdout.contains("stopped after 2"), "{stdout}");
+    assert!(!dir.join("out/result.json").exists(), "a stopped run wrote a result");
+    let second = xtask(&dir, &["optimise", "--resume", "out", "--threads", "1", "--quiet"]);
+    expect_success(&second, "optimise --resume");
+    for file in ["result.json", "evaluations.csv", "history.csv", "pareto.csv", "best_vehicle.toml"]
+    {
+        assert_eq!(read(&dir.join("out").join(file)), read(&reference.join(file)), "{file}");
+    }
+    let run = read_json(&dir.join("out/run.json"));
+    assert_eq!(run["resumed_from"], "out");
+}
