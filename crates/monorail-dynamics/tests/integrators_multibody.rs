@@ -199,8 +199,8 @@ fn stiff_bushing_implicit_takes_long_steps_explicit_must_not() {
     let (tr_poses, tr_report) = run(&mut sys, bodies, &y0, &mut tr, t_end).expect("TR-BDF2");
     // The joint starts undeflected and the stiff modes are damped (1/(ζω) ≈ 0.2–0.3 ms), so the
     // implicit step follows the slow swing and spin: its largest step must exceed 20× RK4's
-    // stable step (measured 38×) and it must take under a fifth of RK4's steps (measured
-    // 1117 vs 13248, i.e. 12×; per step it costs ≈ 16 right-hand sides vs 4, plus LUs of 26×26).
+    // stable step (measured 36×) and it must take under a fifth of RK4's steps (measured
+    // ≈ 1100 vs 13248; per step it costs ≈ 16 right-hand sides vs 4, plus LUs of 26×26).
     assert!(tr_report.max_step_s > 20.0 * h_stable, "{tr_report:?}, h_stable {h_stable}");
     assert!(tr_report.stats.steps < rk4_report.stats.steps / 5, "{tr_report:?} vs {rk4_report:?}");
     // Agreement: TR-BDF2 at rtol 1e-6 is second order with error constant ≤ 1 m per

@@ -71,6 +71,11 @@ const FAC_MAX: f64 = 5.0;
 /// Keep the step (and the factorised iteration matrix) if the proposed ratio is in
 /// `[1, HOLD_RATIO_MAX]` (Hairer & Wanner, *Solving ODEs II*, IV.8, `quot1`/`quot2`).
 const HOLD_RATIO_MAX: f64 = 1.2;
+/// Relative step change up to which the factorised iteration matrix is reused (as CVODE's
+/// `dgmax` = 0.3, Hindmarsh et al. 2005): `I − d·h_LU·J` instead of `I − d·h·J` changes the
+/// Newton rate by at most ≈ 0.3, and an LU costs as much as many Newton iterations for
+/// n ≳ 30.
+const LU_REUSE_TOLERANCE: f64 = 0.3;
 /// Step reduction after a Newton failure with a fresh Jacobian.
 const NEWTON_FAIL_SHRINK: f64 = 0.25;
 /// Newton contraction rate above which the Jacobian is re-evaluated at the next step.
@@ -90,11 +95,15 @@ const NEWTON_DIVERGENCE_RATE: f64 = 0.99;
 ///
 /// One step from `tₙ` to `tₙ + h`: a trapezoidal stage to `tₙ + γh`, then a BDF2 stage to
 /// `tₙ + h`. Both stage equations `z − d·h·f(z) = ψ` are solved by simplified Newton with the
-/// iteration matrix `M = I − d·h·J`, factorised by a faer LU with partial pivoting. `J` (analytic
+/// iteration matrix `M = I − d·h·J`, factorised by a faer LU with partial pivoting, from Hermite
+/// predictors, with at least two iterations so the contraction rate is always measured, and
+/// the stage slopes recovered from the stage equations (`f = (z − ψ)/(d·h)`). `J` (analytic
 /// via [`OdeSystem::jacobian`] if provided, else forward differences) is kept across steps
 /// and only re-evaluated when Newton converges slowly or fails; `M` is refactorised only when
-/// `h` changes, and `h` is held when the controller would enlarge it by less than 20 %. A Newton
-/// failure first refreshes a stale Jacobian, then quarters the step. The step controller takes
+/// `h` has changed by more than 30 % since its factorisation, and `h` is held when the
+/// controller would enlarge it by less than 20 %. A Newton
+/// failure first refactorises a reused iteration matrix, then refreshes a stale Jacobian, then
+/// quarters the step. The step controller takes
 /// the smaller of the standard and Gustafsson's predictive proposals. The local error estimate
 /// (difference to the embedded third-order solution) is filtered through `M⁻¹` (Shampine's
 /// device for stiff problems) before the weighted RMS norm. Dense output: cubic Hermite
@@ -488,7 +497,11 @@ impl Integrator for TrBdf2 {
             if !self.jac_valid {
                 self.evaluate_jacobian(sys)?;
             }
-            if self.lu_h_s != h {
+            // Refactorise only when h has moved more than LU_REUSE_TOLERANCE from the step the
+            // factors belong to (the residual always uses the true h; a slightly wrong iteration
+            // matrix only slows Newton, whose rate is monitored).
+            let lu_matches = (h / self.lu_h_s - 1.0).abs() <= LU_REUSE_TOLERANCE;
+            if !lu_matches {
                 self.factorise(h);
             }
             let converged = self.lu_ok && self.solve_stages(sys, t, h);
@@ -534,8 +547,14 @@ impl Integrator for TrBdf2 {
                     self.h_s = h_new.min(self.config.max_step_s);
                     self.last_rejected = false;
                     self.jac_fresh = false;
+                    // Slow Newton: blame a reused factorisation first (cheap to redo), else
+                    // the Jacobian.
                     if self.theta_max > JACOBIAN_RECOMPUTE_RATE {
-                        self.jac_valid = false;
+                        if self.lu_h_s == h {
+                            self.jac_valid = false;
+                        } else {
+                            self.lu_h_s = f64::NAN;
+                        }
                     }
                     self.stats.steps += 1;
                     return Ok(());
@@ -552,12 +571,16 @@ impl Integrator for TrBdf2 {
                 self.stats.newton_failures += 1;
                 self.stats.rejected_steps += 1;
                 self.last_rejected = true;
-                if self.jac_fresh {
-                    h * NEWTON_FAIL_SHRINK
-                } else {
+                if self.lu_h_s != h {
+                    // Retry the same step with the iteration matrix factorised for it.
+                    self.lu_h_s = f64::NAN;
+                    h
+                } else if !self.jac_fresh {
                     // Retry the same step with a Jacobian at the current state.
                     self.jac_valid = false;
                     h
+                } else {
+                    h * NEWTON_FAIL_SHRINK
                 }
             };
             if h_new < self.config.min_step_s {
