@@ -601,3 +601,72 @@ fn catalogue_extremes_stay_stable_with_the_chosen_step() {
         run_case(&short).unwrap_or_else(|e| panic!("x = {x}: {e}"));
     }
 }
+
+#[test]
+fn recorded_outputs_match_an_independent_evaluation() {
+    use monorail_dynamics::{OdeSystem, Wrench};
+    let mut model = VehicleModel::new(&default_description()).expect("model");
+    let eq = model.settle().expect("equilibrium");
+    // Start 1 mm above equilibrium with a small roll rate, so every output is non-trivial.
+    let mut y0 = eq.state.clone();
+    let car = model.car_body();
+    let mbs = model.system().multibody();
+    let (p, q) = mbs.body_pose(&y0, car);
+    mbs.set_body_pose(&mut y0, car, p + nalgebra::Vector3::new(0.0, 0.0, 1e-3), q);
+    mbs.set_body_velocity(
+        &mut y0,
+        car,
+        nalgebra::Vector3::zeros(),
+        nalgebra::Vector3::new(0.01, 0.0, 0.0),
+    );
+    let out = model.simulate(&eq, &y0, 0.1, 0.0).expect("run");
+
+    // Accelerations: the recorder's first sample against an explicit right-hand side at y0
+    // (centre sensor on the car's axis of symmetry below the centre of gravity).
+    let n = y0.len();
+    let mut dydt = vec![0.0; n];
+    model.system_mut().rhs(0.0, &y0, &mut dydt);
+    let o = model.system().multibody().body_state_offset(car).expect("free body");
+    let r = nalgebra::Vector3::new(0.0, 0.0, -1.2);
+    let omega = nalgebra::Vector3::new(0.01, 0.0, 0.0);
+    let alpha = nalgebra::Vector3::new(dydt[o + 10], dydt[o + 11], dydt[o + 12]);
+    let a = nalgebra::Vector3::new(dydt[o + 7], dydt[o + 8], dydt[o + 9])
+        + alpha.cross(&r)
+        + omega.cross(&omega.cross(&r));
+    let centre = &out.sensors[1];
+    // Same arithmetic on the same state: equal to round-off.
+    assert!((centre.kinematic_vertical_m_per_s2[0] - a.z).abs() < 1e-9 * a.z.abs().max(1.0));
+    assert!((centre.kinematic_lateral_m_per_s2[0] - a.y).abs() < 1e-9 * a.y.abs().max(1.0));
+
+    // Component forces by their translational laws against the core's element evaluation.
+    let mut wrenches = vec![Wrench::ZERO; model.system().multibody().n_elements()];
+    model
+        .system_mut()
+        .multibody_mut()
+        .element_wrenches_into(0.0, &y0, &mut wrenches)
+        .expect("sizes");
+    for (series, info) in out
+        .gearbox_sets
+        .iter()
+        .zip(model.gearbox_sets())
+        .chain(out.air_springs.iter().zip(model.air_springs()))
+    {
+        let force: nalgebra::Vector3<f64> =
+            info.elements.iter().map(|e| wrenches[e.index()].force_n).sum();
+        let recorded =
+            nalgebra::Vector3::new(series.force_x_n[0], series.force_y_n[0], series.force_z_n[0]);
+        // The same formula in a different order of operations: round-off of forces ≤ 5e4 N.
+        assert!((recorded - force).norm() < 1e-6, "{}: {recorded} vs {force}", info.name);
+    }
+
+    // Tyre samples against the contact state evaluated directly.
+    for (k, series) in out.tyres.iter().enumerate() {
+        let state = model.tyre_state(k, 0.0, &y0);
+        assert_eq!(series.deflection_m[0], state.deflection_m, "{}", series.name);
+        assert!((series.radial_force_n[0] - state.forces.radial_force_n).abs() < 1e-9);
+        assert!((series.axial_force_n[0] - state.forces.axial_force_n).abs() < 1e-9);
+        assert_eq!(series.sy[0], state.forces.sy);
+    }
+    assert_eq!(out.time_s.len(), 21);
+    assert!(out.sensors.iter().all(|s| s.vertical_m_per_s2.len() == 21));
+}

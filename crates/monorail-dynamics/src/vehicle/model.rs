@@ -156,6 +156,51 @@ pub struct ComponentInfo {
     pub name: String,
     /// Its force elements (2 bushings for a gearbox set, 1 air spring).
     pub elements: Vec<ElementId>,
+    /// The translational law of each element, for recording its force without evaluating
+    /// every element of the system.
+    pub(crate) springs: Vec<TranslationalSpring>,
+}
+
+/// The translational part of a linear bushing or air spring between markers `i` and `j`,
+/// exactly as the core evaluates it (`elements.rs`): deflection d = Rᵢᵀ(pⱼ − pᵢ) in marker-i
+/// axes, its rate ḋ = Rᵢᵀ(vⱼ − vᵢ) − ωᵢ × d, force on j = Rᵢ(preload − K·d − C·ḋ).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct TranslationalSpring {
+    pub(crate) marker_i: MarkerId,
+    pub(crate) marker_j: MarkerId,
+    pub(crate) stiffness_n_per_m: Vector3<f64>,
+    pub(crate) damping_n_s_per_m: Vector3<f64>,
+    pub(crate) preload_n: Vector3<f64>,
+}
+
+impl TranslationalSpring {
+    /// Force on the body of marker `j`, ground axes, N.
+    pub(crate) fn force_n(&self, mbs: &MultibodySystem<TyreContact>, y: &[f64]) -> Vector3<f64> {
+        let i = mbs.marker_kinematics(y, self.marker_i);
+        let j = mbs.marker_kinematics(y, self.marker_j);
+        let d = i.rotation.tr_mul(&(j.position_m - i.position_m));
+        let omega_i = i.rotation.tr_mul(&i.angular_velocity_rad_per_s);
+        let d_dot =
+            i.rotation.tr_mul(&(j.velocity_m_per_s - i.velocity_m_per_s)) - omega_i.cross(&d);
+        let local = self.preload_n
+            - self.stiffness_n_per_m.component_mul(&d)
+            - self.damping_n_s_per_m.component_mul(&d_dot);
+        i.rotation * local
+    }
+}
+
+/// Output capture: the recorder arms it with an output instant's state; the next right-hand
+/// side at exactly that `(t, y)` (for RK4: the first stage of the next step, which the
+/// integrator evaluates anyway) copies its derivative and the tyre samples, so recording costs
+/// no extra evaluation. Write-only: nothing in the model reads it.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Capture {
+    pub(crate) armed: bool,
+    pub(crate) captured: bool,
+    pub(crate) time_s: f64,
+    pub(crate) state: Vec<f64>,
+    pub(crate) derivative: Vec<f64>,
+    pub(crate) tyres: Vec<crate::vehicle::TyreSample>,
 }
 
 /// The vehicle's ODE: the multibody system plus the vehicle's divergence checks.
@@ -170,13 +215,15 @@ pub struct ComponentInfo {
 /// integration driver.
 #[derive(Debug, Clone)]
 pub struct VehicleSystem {
-    mbs: MultibodySystem<TyreContact>,
+    pub(crate) mbs: MultibodySystem<TyreContact>,
     car_body: BodyId,
     reference_lateral_m: f64,
     max_roll_rad: f64,
     max_lateral_m: f64,
     /// Per bogie, indices into the user elements of its four driving wheels.
     bogie_tyres: [Vec<usize>; 2],
+    /// Output capture (see [`Capture`]).
+    pub(crate) capture: Capture,
 }
 
 impl VehicleSystem {
@@ -226,6 +273,15 @@ impl OdeSystem for VehicleSystem {
     #[inline]
     fn rhs(&mut self, time_s: f64, y: &[f64], dydt: &mut [f64]) {
         self.mbs.rhs(time_s, y, dydt);
+        let capture = &mut self.capture;
+        if capture.armed && time_s == capture.time_s && y == capture.state.as_slice() {
+            capture.derivative.copy_from_slice(dydt);
+            for (sample, contact) in capture.tyres.iter_mut().zip(self.mbs.user_elements()) {
+                *sample = contact.last_sample();
+            }
+            capture.armed = false;
+            capture.captured = true;
+        }
     }
 
     fn check_state(&self, time_s: f64, y: &[f64]) -> StateCheck {
@@ -271,8 +327,6 @@ pub struct VehicleModel {
     pub(crate) gearbox_sets: Vec<ComponentInfo>,
     pub(crate) air_springs: Vec<ComponentInfo>,
     pub(crate) car_body: BodyId,
-    /// Elements with a marker on the car body, with the sign of their load on it.
-    pub(crate) car_body_elements: Vec<(ElementId, f64)>,
     /// Sensor points relative to the car-body centre of gravity, body axes (front, centre, rear).
     pub(crate) sensors_body_m: [Vector3<f64>; 3],
 }
@@ -371,7 +425,6 @@ impl VehicleModel {
                 [0.0; 3],
             ),
         )?;
-        let mut car_body_elements = vec![(holder, 1.0)];
 
         // Air-spring static loads by the lever rule from the CG of car body + bolsters.
         let g = STANDARD_GRAVITY_M_PER_S2;
@@ -444,19 +497,29 @@ impl VehicleModel {
                 air_springs.push(ComponentInfo {
                     name: format!("{b}.air_spring.{s}"),
                     elements: vec![id],
+                    springs: vec![TranslationalSpring {
+                        marker_i: i,
+                        marker_j: j,
+                        stiffness_n_per_m: Vector3::new(a.kx_n_per_m, a.ky_n_per_m, a.kz_n_per_m),
+                        damping_n_s_per_m: Vector3::new(
+                            a.cx_n_s_per_m,
+                            a.cy_n_s_per_m,
+                            a.cz_n_s_per_m,
+                        ),
+                        preload_n: Vector3::new(0.0, 0.0, preload_n),
+                    }],
                 });
             }
             // Bolster to car body: centre mount and two traction rods.
             let mount = Vector3::new(xb, 0.0, geometry.bolster_mount_z_m);
             let i = marker(&mut builder, bolster, &format!("{b}.mount.bolster"), mount)?;
             let j = marker(&mut builder, car_body, &format!("{b}.mount.car_body"), mount)?;
-            let id = builder.add_bushing(
+            builder.add_bushing(
                 &format!("{b}.bolster_mount"),
                 i,
                 j,
                 core_bushing(&suspension.bolster_mount),
             )?;
-            car_body_elements.push((id, 1.0));
             for side in [Side::Left, Side::Right] {
                 let s = side.name();
                 let y = side.sign() * geometry.traction_rod_y_m;
@@ -466,7 +529,7 @@ impl VehicleModel {
                 let i =
                     marker(&mut builder, bolster, &format!("{b}.rod.{s}.bolster"), end_bolster)?;
                 let j = marker(&mut builder, car_body, &format!("{b}.rod.{s}.car_body"), end_car)?;
-                let id = builder.add_traction_rod(
+                builder.add_traction_rod(
                     &format!("{b}.traction_rod.{s}"),
                     i,
                     j,
@@ -478,7 +541,6 @@ impl VehicleModel {
                         free_length_m: None,
                     },
                 )?;
-                car_body_elements.push((id, 1.0));
             }
             // Gearboxes, their bushings and driving wheels.
             for end in [BogieEnd::Leading, BogieEnd::Trailing] {
@@ -491,6 +553,7 @@ impl VehicleModel {
                 let axle_x = xb + params.cg_m[0];
                 let axle_z = params.cg_m[2];
                 let mut set = Vec::new();
+                let mut springs = Vec::new();
                 for side in [Side::Left, Side::Right] {
                     let s = side.name();
                     let point =
@@ -513,6 +576,22 @@ impl VehicleModel {
                         j,
                         core_bushing(&suspension.gearbox_bushing),
                     )?);
+                    let gb = &suspension.gearbox_bushing;
+                    springs.push(TranslationalSpring {
+                        marker_i: i,
+                        marker_j: j,
+                        stiffness_n_per_m: Vector3::new(
+                            gb.kx_n_per_m,
+                            gb.ky_n_per_m,
+                            gb.kz_n_per_m,
+                        ),
+                        damping_n_s_per_m: Vector3::new(
+                            gb.cx_n_s_per_m,
+                            gb.cy_n_s_per_m,
+                            gb.cz_n_s_per_m,
+                        ),
+                        preload_n: Vector3::zeros(),
+                    });
                     let centre =
                         Vector3::new(axle_x, side.sign() * geometry.driving_wheel_y_m, axle_z);
                     let name = format!("{b}.driving.{e}_{s}");
@@ -542,8 +621,11 @@ impl VehicleModel {
                     // Free rolling on the loaded radius R − δ = axle height.
                     spin_initial.push(run.speed_m_per_s / axle_z);
                 }
-                gearbox_sets
-                    .push(ComponentInfo { name: format!("{b}.gearbox.{e}"), elements: set });
+                gearbox_sets.push(ComponentInfo {
+                    name: format!("{b}.gearbox.{e}"),
+                    elements: set,
+                    springs,
+                });
             }
             // Guide and stable wheels on the frame, preloaded against the walls.
             for (kind, tyre, x, z) in [
@@ -639,6 +721,7 @@ impl VehicleModel {
             max_roll_rad: run.max_car_body_roll_rad,
             max_lateral_m: run.max_car_body_lateral_m,
             bogie_tyres,
+            capture: Capture::default(),
         };
         Ok(VehicleModel {
             system,
@@ -649,7 +732,6 @@ impl VehicleModel {
             gearbox_sets,
             air_springs,
             car_body,
-            car_body_elements,
             sensors_body_m,
         })
     }

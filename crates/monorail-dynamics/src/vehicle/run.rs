@@ -1,11 +1,10 @@
 //! Running a case: constant speed on straight track from static equilibrium, with a transient
 //! that is simulated but not recorded and fixed-rate output as a struct of arrays.
 //!
-//! Every output instant evaluates all force elements once
-//! ([`crate::MultibodySystem::element_wrenches_into`]); the car body's acceleration follows from
-//! the loads on it by Newton–Euler, the gearbox-set and air-spring forces from their wrenches,
-//! and the tyre quantities are what that same evaluation of each tyre contact computed
-//! ([`crate::vehicle::TyreContact::last_sample`]).
+//! Recording costs no extra right-hand side: the accelerations (from the state derivative) and
+//! the tyre quantities ([`crate::vehicle::TyreContact::last_sample`]) are captured from the
+//! integrator's own evaluation at the output state (RK4's first stage of the next step), and
+//! the gearbox-set and air-spring forces follow from the state by their translational laws.
 //!
 //! # Accelerations
 //! Two readings per sensor point P (car-body floor; r from the car-body centre of gravity):
@@ -17,14 +16,17 @@
 //! - `kinematic_lateral_m_per_s2`, `kinematic_vertical_m_per_s2`: a_P in **track axes**
 //!   (a_P = a + α × r + ω × (ω × r)), without gravity.
 
-use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use nalgebra::{UnitQuaternion, Vector3};
 
+use crate::vehicle::contact::{TyreContact, TyreSample};
 use crate::vehicle::equilibrium::Equilibrium;
 use crate::vehicle::error::VehicleError;
-use crate::vehicle::model::{VehicleModel, VehicleSystem};
+use crate::vehicle::model::{
+    Capture, ComponentInfo, TranslationalSpring, VehicleModel, VehicleSystem,
+};
 use crate::vehicle::params::{IntegratorChoice, VehicleDescription};
 use crate::{
-    BodyId, DynamicsError, ElementId, IntegrateConfig, OdeSystem, Rk4, Rk4Config, Sink, Wrench,
+    BodyId, DynamicsError, IntegrateConfig, MultibodySystem, OdeSystem, Rk4, Rk4Config, Sink,
     integrate,
 };
 
@@ -219,6 +221,15 @@ impl VehicleModel {
         let run = self.description.run.clone();
         let mut recorder =
             Recorder::new(self, equilibrium, duration_s, transient_s, run.output_rate_hz);
+        let n_states = self.system.n_states();
+        self.system.capture = Capture {
+            armed: false,
+            captured: false,
+            time_s: 0.0,
+            state: vec![0.0; n_states],
+            derivative: vec![0.0; n_states],
+            tyres: vec![TyreSample::default(); self.tyres.len()],
+        };
         let config = IntegrateConfig {
             t_start_s: 0.0,
             t_end_s: duration_s,
@@ -233,7 +244,10 @@ impl VehicleModel {
                 integrate(&mut self.system, &mut rk4, y0, &config, &mut recorder)
             }
         };
-        let report = report.map_err(diverged)?;
+        let report = report.map_err(diverged);
+        recorder.resolve_pending(&mut self.system);
+        self.system.capture = Capture::default();
+        let report = report?;
         let samples = recorder.time_s.len();
         Ok(recorder.finish(
             equilibrium.clone(),
@@ -260,21 +274,25 @@ fn diverged(err: DynamicsError) -> VehicleError {
 }
 
 /// Static and geometric data the recorder needs at every output instant.
+///
+/// Per output instant the recorder stores what follows from the state alone (body poses, the
+/// gearbox-set and air-spring forces by their translational laws) and arms the system's
+/// output capture; the accelerations and tyre samples come from the next right-hand side at
+/// that exact state — for RK4 the first stage of the following step — or, if the integrator
+/// never evaluates it, from one explicit evaluation before the next instant is recorded.
 struct Recorder {
     transient_s: f64,
     car_body: BodyId,
-    car_body_elements: Vec<(ElementId, f64)>,
-    car_mass_kg: f64,
-    car_inertia: Matrix3<f64>,
-    car_inverse_inertia: Matrix3<f64>,
+    car_state_offset: usize,
     gravity: Vector3<f64>,
     sensors_body_m: [Vector3<f64>; 3],
-    static_reading_body: [Vector3<f64>; 3],
+    static_reading_body: Vector3<f64>,
     body_ids: Vec<BodyId>,
     body_reference: Vec<(Vector3<f64>, UnitQuaternion<f64>)>,
-    gearbox_elements: Vec<Vec<ElementId>>,
-    air_spring_elements: Vec<ElementId>,
-    wrenches: Vec<Wrench>,
+    gearbox_springs: Vec<Vec<TranslationalSpring>>,
+    air_spring_springs: Vec<Vec<TranslationalSpring>>,
+    pending: bool,
+    scratch_derivative: Vec<f64>,
     time_s: Vec<f64>,
     sensors: Vec<SensorSeries>,
     tyres: Vec<TyreSeries>,
@@ -282,6 +300,14 @@ struct Recorder {
     air_springs: Vec<ComponentSeries>,
     bodies: Vec<BodySeries>,
     output_rate_hz: f64,
+}
+
+fn component_force(
+    springs: &[TranslationalSpring],
+    mbs: &MultibodySystem<TyreContact>,
+    y: &[f64],
+) -> Vector3<f64> {
+    springs.iter().map(|s| s.force_n(mbs, y)).sum()
 }
 
 impl Recorder {
@@ -297,31 +323,20 @@ impl Recorder {
         let capacity =
             ((duration_s - transient_s) * output_rate_hz * (1.0 + 1e-9)).floor() as usize + 1;
         let series = || Vec::with_capacity(capacity);
-        let car_inertia = mbs.body_inertia_kg_m2(model.car_body);
-        let car_inverse_inertia =
-            car_inertia.try_inverse().expect("invariant: a validated inertia tensor is invertible");
         let gravity = mbs.gravity_m_per_s2();
         let (_, q_eq) = mbs.body_pose(y_eq, model.car_body);
-        let static_reading = q_eq.inverse() * (-gravity);
-        let mut wrenches = vec![Wrench::ZERO; mbs.n_elements()];
-        let mut sys = model.system.clone();
-        sys.multibody_mut()
-            .element_wrenches_into(0.0, y_eq, &mut wrenches)
-            .expect("invariant: buffers sized from the system");
-        let component = |name: &str, elements: &[ElementId]| {
-            let force: Vector3<f64> = elements.iter().map(|e| wrenches[e.index()].force_n).sum();
+        let component = |info: &ComponentInfo| {
+            let force = component_force(&info.springs, mbs, y_eq);
             ComponentSeries {
-                name: name.to_owned(),
+                name: info.name.clone(),
                 static_force_n: [force.x, force.y, force.z],
                 force_x_n: series(),
                 force_y_n: series(),
                 force_z_n: series(),
             }
         };
-        let gearbox_sets =
-            model.gearbox_sets.iter().map(|c| component(&c.name, &c.elements)).collect();
-        let air_springs =
-            model.air_springs.iter().map(|c| component(&c.name, &c.elements)).collect();
+        let gearbox_sets = model.gearbox_sets.iter().map(component).collect();
+        let air_springs = model.air_springs.iter().map(component).collect();
         let tyres = model
             .tyres
             .iter()
@@ -365,18 +380,18 @@ impl Recorder {
         Recorder {
             transient_s,
             car_body: model.car_body,
-            car_body_elements: model.car_body_elements.clone(),
-            car_mass_kg: mbs.body_mass_kg(model.car_body),
-            car_inertia,
-            car_inverse_inertia,
+            car_state_offset: mbs
+                .body_state_offset(model.car_body)
+                .expect("invariant: the car body is a free body"),
             gravity,
             sensors_body_m: model.sensors_body_m,
-            static_reading_body: [static_reading; 3],
+            static_reading_body: q_eq.inverse() * (-gravity),
             body_ids: model.bodies.iter().map(|b| b.id).collect(),
             body_reference: model.bodies.iter().map(|b| mbs.body_pose(y_eq, b.id)).collect(),
-            gearbox_elements: model.gearbox_sets.iter().map(|c| c.elements.clone()).collect(),
-            air_spring_elements: model.air_springs.iter().map(|c| c.elements[0]).collect(),
-            wrenches,
+            gearbox_springs: model.gearbox_sets.iter().map(|c| c.springs.clone()).collect(),
+            air_spring_springs: model.air_springs.iter().map(|c| c.springs.clone()).collect(),
+            pending: false,
+            scratch_derivative: vec![0.0; mbs.n_states()],
             time_s: series(),
             sensors,
             tyres,
@@ -385,6 +400,55 @@ impl Recorder {
             bodies,
             output_rate_hz,
         }
+    }
+
+    /// Completes the armed output instant: its accelerations and tyre samples.
+    fn resolve_pending(&mut self, sys: &mut VehicleSystem) {
+        if !self.pending {
+            return;
+        }
+        if !sys.capture.captured {
+            // The integrator did not evaluate that state: do it once here.
+            let time_s = sys.capture.time_s;
+            let state = std::mem::take(&mut sys.capture.state);
+            sys.mbs.rhs(time_s, &state, &mut self.scratch_derivative);
+            sys.capture.derivative.copy_from_slice(&self.scratch_derivative);
+            for (sample, contact) in sys.capture.tyres.iter_mut().zip(sys.mbs.user_elements()) {
+                *sample = contact.last_sample();
+            }
+            sys.capture.state = state;
+        }
+        let mbs = sys.multibody();
+        let capture = &sys.capture;
+        let (_, orientation) = mbs.body_pose(&capture.state, self.car_body);
+        let (_, omega_body) = mbs.body_velocity(&capture.state, self.car_body);
+        let o = self.car_state_offset;
+        let d = &capture.derivative;
+        let acceleration = Vector3::new(d[o + 7], d[o + 8], d[o + 9]);
+        let alpha_body = Vector3::new(d[o + 10], d[o + 11], d[o + 12]);
+        let rotation = orientation.to_rotation_matrix().into_inner();
+        let alpha = rotation * alpha_body;
+        let omega = rotation * omega_body;
+        for (k, sensor) in self.sensors.iter_mut().enumerate() {
+            let r = rotation * self.sensors_body_m[k];
+            let a_point = acceleration + alpha.cross(&r) + omega.cross(&omega.cross(&r));
+            let reading = rotation.tr_mul(&(a_point - self.gravity)) - self.static_reading_body;
+            sensor.lateral_m_per_s2.push(reading.y);
+            sensor.vertical_m_per_s2.push(reading.z);
+            sensor.kinematic_lateral_m_per_s2.push(a_point.y);
+            sensor.kinematic_vertical_m_per_s2.push(a_point.z);
+        }
+        for (series, sample) in self.tyres.iter_mut().zip(&capture.tyres) {
+            series.deflection_m.push(sample.deflection_m);
+            series.radial_force_n.push(sample.radial_force_n);
+            series.rolling_force_n.push(sample.rolling_force_n);
+            series.axial_force_n.push(sample.axial_force_n);
+            series.sx.push(sample.sx);
+            series.sy.push(sample.sy);
+        }
+        self.pending = false;
+        sys.capture.armed = false;
+        sys.capture.captured = false;
     }
 
     fn finish(self, equilibrium: Equilibrium, stats: RunStats) -> RunOutput {
@@ -408,73 +472,21 @@ impl Sink<VehicleSystem> for Recorder {
         if time_s < self.transient_s - 1e-9 {
             return;
         }
-        let mbs = sys.multibody_mut();
-        mbs.element_wrenches_into(time_s, y, &mut self.wrenches)
-            .expect("invariant: buffers sized from the system");
+        self.resolve_pending(sys);
         let mbs = sys.multibody();
         self.time_s.push(time_s);
-
-        // Car body: Newton–Euler from the loads on it.
-        let (position, orientation) = mbs.body_pose(y, self.car_body);
-        let (_, omega_body) = mbs.body_velocity(y, self.car_body);
-        let mut force = self.car_mass_kg * self.gravity;
-        let mut moment = Vector3::zeros();
-        for &(element, _) in &self.car_body_elements {
-            let [body_i, body_j] = mbs.element_bodies(element);
-            let wrench = &self.wrenches[element.index()];
-            let sign = if body_j == self.car_body {
-                1.0
-            } else if body_i == self.car_body {
-                -1.0
-            } else {
-                0.0
-            };
-            force += sign * wrench.force_n;
-            moment += sign * wrench.moment_about(&position);
-        }
-        let acceleration = force / self.car_mass_kg;
-        let rotation = orientation.to_rotation_matrix().into_inner();
-        let torque_body = rotation.tr_mul(&moment);
-        let alpha_body = self.car_inverse_inertia
-            * (torque_body - omega_body.cross(&(self.car_inertia * omega_body)));
-        let alpha = rotation * alpha_body;
-        let omega = rotation * omega_body;
-        for (k, sensor) in self.sensors.iter_mut().enumerate() {
-            let r = rotation * self.sensors_body_m[k];
-            let a_point = acceleration + alpha.cross(&r) + omega.cross(&omega.cross(&r));
-            let reading = rotation.tr_mul(&(a_point - self.gravity)) - self.static_reading_body[k];
-            sensor.lateral_m_per_s2.push(reading.y);
-            sensor.vertical_m_per_s2.push(reading.z);
-            sensor.kinematic_lateral_m_per_s2.push(a_point.y);
-            sensor.kinematic_vertical_m_per_s2.push(a_point.z);
-        }
-
-        // Tyres: the samples the element evaluation above just left.
-        for (series, contact) in self.tyres.iter_mut().zip(mbs.user_elements()) {
-            let sample = contact.last_sample();
-            series.deflection_m.push(sample.deflection_m);
-            series.radial_force_n.push(sample.radial_force_n);
-            series.rolling_force_n.push(sample.rolling_force_n);
-            series.axial_force_n.push(sample.axial_force_n);
-            series.sx.push(sample.sx);
-            series.sy.push(sample.sy);
-        }
-
-        // Elastic components.
-        for (series, elements) in self.gearbox_sets.iter_mut().zip(&self.gearbox_elements) {
-            let f: Vector3<f64> = elements.iter().map(|e| self.wrenches[e.index()].force_n).sum();
+        for (series, springs) in self.gearbox_sets.iter_mut().zip(&self.gearbox_springs) {
+            let f = component_force(springs, mbs, y);
             series.force_x_n.push(f.x);
             series.force_y_n.push(f.y);
             series.force_z_n.push(f.z);
         }
-        for (series, element) in self.air_springs.iter_mut().zip(&self.air_spring_elements) {
-            let f = self.wrenches[element.index()].force_n;
+        for (series, springs) in self.air_springs.iter_mut().zip(&self.air_spring_springs) {
+            let f = component_force(springs, mbs, y);
             series.force_x_n.push(f.x);
             series.force_y_n.push(f.y);
             series.force_z_n.push(f.z);
         }
-
-        // Bodies.
         for ((series, &id), (p_ref, q_ref)) in
             self.bodies.iter_mut().zip(&self.body_ids).zip(&self.body_reference)
         {
@@ -488,5 +500,11 @@ impl Sink<VehicleSystem> for Recorder {
             series.pitch_rad.push(rot.y);
             series.yaw_rad.push(rot.z);
         }
+        let capture = &mut sys.capture;
+        capture.state.copy_from_slice(y);
+        capture.time_s = time_s;
+        capture.armed = true;
+        capture.captured = false;
+        self.pending = true;
     }
 }
