@@ -241,3 +241,40 @@ fn errors_are_send_and_sync() {
     fn check<T: Send + Sync + std::error::Error>() {}
     check::<AnnealError>();
 }
+
+#[test]
+fn start_designs_fill_the_box_as_documented() {
+    use crate::{StartDesign, starts::draw_starts};
+    let bounds = Bounds::new(vec![-1.0, 0.0, 10.0], vec![1.0, 5.0, 11.0]).expect("box");
+    let n = 8;
+    let mut rngs: Vec<Xoshiro256PlusPlus> = crate::rng::chain_streams(5, 0, n);
+    let draw = |design, rngs: &mut Vec<Xoshiro256PlusPlus>| {
+        let mut refs: Vec<&mut Xoshiro256PlusPlus> = rngs.iter_mut().collect();
+        let mut out = vec![0.0; n * 3];
+        draw_starts(design, &bounds, 5, &mut refs, &mut out).expect("design");
+        out
+    };
+    for design in [StartDesign::Uniform, StartDesign::LatinHypercube, StartDesign::Sobol] {
+        let points = draw(design, &mut rngs);
+        assert!(points.chunks_exact(3).all(|x| bounds.contains(x)), "{design:?}");
+    }
+    // Latin hypercube: in every dimension each of the n strata holds exactly one start.
+    let lhs = draw(StartDesign::LatinHypercube, &mut rngs);
+    for j in 0..3 {
+        let mut strata: Vec<usize> = (0..n)
+            .map(|i| ((lhs[i * 3 + j] - bounds.lower()[j]) / bounds.width(j) * n as f64) as usize)
+            .collect();
+        strata.sort_unstable();
+        assert_eq!(strata, (0..n).collect::<Vec<_>>(), "dimension {j}");
+    }
+    // Sobol with a Cranley–Patterson shift: the first 2³ Sobol points project on every axis to
+    // exactly {0, 1/8, …, 7/8}; shifted mod 1 they stay a grid of spacing 1/8, so each half of
+    // every axis holds exactly 4.
+    let sobol = draw(StartDesign::Sobol, &mut rngs);
+    for j in 0..3 {
+        let upper_half = (0..n)
+            .filter(|&i| (sobol[i * 3 + j] - bounds.lower()[j]) / bounds.width(j) >= 0.5)
+            .count();
+        assert_eq!(upper_half, n / 2, "dimension {j}");
+    }
+}
