@@ -451,6 +451,12 @@ fn instances_are_independent_and_deterministic() {
     for out in &parallel {
         assert_eq!(out, &sequential, "same description, same bits, whatever the threads");
     }
+    // Eq. (21) with x = 0 on every parameter leaves the vehicle, and so the run, bit-identical.
+    let mut corrected = description.clone();
+    let zeros: Vec<(monorail_dynamics::vehicle::ParamId, f64)> =
+        monorail_dynamics::vehicle::ParamId::all().iter().map(|id| (*id, 0.0)).collect();
+    corrected.vehicle = corrected.vehicle.with_corrections(&zeros).expect("valid");
+    assert_eq!(run_case(&corrected).expect("run"), sequential);
     let mut other_seed = description.clone();
     other_seed.irregularity.seed += 1;
     let other = run_case(&other_seed).expect("run");
@@ -669,4 +675,37 @@ fn recorded_outputs_match_an_independent_evaluation() {
     }
     assert_eq!(out.time_s.len(), 21);
     assert!(out.sensors.iter().all(|s| s.vertical_m_per_s2.len() == 21));
+}
+
+#[test]
+fn tyre_law_options_are_honoured() {
+    use monorail_dynamics::vehicle::{CorneringStiffnessChoice, LateralLawChoice};
+    let mut description = default_description();
+    description.run.cornering_stiffness = CorneringStiffnessChoice::LoadProportional;
+    description.run.lateral_law = LateralLawChoice::Paper;
+    description.run.duration_s = 4.0;
+    description.run.transient_s = 1.0;
+    let mut model = VehicleModel::new(&description).expect("model");
+    let eq = model.settle().expect("equilibrium");
+    // Load-proportional C_α (METHOD §3) uses each tyre's static load as its nominal load, so
+    // at equilibrium every tyre has exactly the cornering stiffness of the file.
+    for (k, info) in model.tyres().iter().enumerate() {
+        let contact = &model.system().multibody().user_elements()[k];
+        let static_load = model.tyre_state(k, 0.0, &eq.state).forces.radial_force_n;
+        let file_value = match info.kind {
+            WheelKind::Driving => description.vehicle.front.driving_wheel.c_alpha_n_per_rad,
+            WheelKind::Guide => description.vehicle.front.guide_wheel.c_alpha_n_per_rad,
+            WheelKind::Stable => description.vehicle.front.stable_wheel.c_alpha_n_per_rad,
+        };
+        let c_alpha = contact.tyre().cornering_stiffness_n_per_rad(static_load);
+        assert!((c_alpha / file_value - 1.0).abs() < 1e-12, "{}: {c_alpha}", info.name);
+        assert_eq!(contact.tyre().params().lateral_law, monorail_tyre::LateralLaw::Paper);
+    }
+    // Both options change the ride (the paper's law has only 2/3 of the slope at zero slip).
+    let optioned = model.run().expect("run");
+    let mut plain = description.clone();
+    plain.run.cornering_stiffness = CorneringStiffnessChoice::Constant;
+    plain.run.lateral_law = LateralLawChoice::Fiala;
+    let plain = run_case(&plain).expect("run");
+    assert_ne!(optioned.sensors[0].lateral_m_per_s2, plain.sensors[0].lateral_m_per_s2);
 }
