@@ -303,11 +303,9 @@ fn guide_wheel_slip_forces_couple_lateral_wall_irregularity_into_vertical_motion
 #[test]
 fn halving_the_step_changes_the_sperling_indices_by_less_than_half_a_percent() {
     let base = default_description();
-    let steps: Vec<f64> = if slow_tests() {
-        [4.0, 2.0, 1.0, 0.5].iter().map(|f| f * base.run.step_s / 2.0).collect()
-    } else {
-        vec![base.run.step_s, 0.5 * base.run.step_s]
-    };
+    // The default step, half of it, and with MONORAIL_SLOW_TESTS=1 also a quarter and an eighth.
+    let fractions: &[f64] = if slow_tests() { &[1.0, 0.5, 0.25, 0.125] } else { &[1.0, 0.5] };
+    let steps: Vec<f64> = fractions.iter().map(|f| f * base.run.step_s).collect();
     let mut results = Vec::new();
     for &step_s in &steps {
         let out = if step_s == base.run.step_s {
@@ -327,7 +325,6 @@ fn halving_the_step_changes_the_sperling_indices_by_less_than_half_a_percent() {
         );
         results.push((step_s, w));
     }
-    let (coarse, fine) = (&results[results.len() - 2], &results[results.len() - 1]);
     let default_idx =
         results.iter().position(|(h, _)| *h == base.run.step_s).expect("default step run");
     let (h, w_h) = &results[default_idx];
@@ -339,7 +336,18 @@ fn halving_the_step_changes_the_sperling_indices_by_less_than_half_a_percent() {
             assert!(change < 0.005, "sensor {sensor} dir {d}: {change:e} at step {h}");
         }
     }
-    let _ = (coarse, fine);
+    // Every further halving also changes the indices by less than 0.5 %. (They do not shrink
+    // monotonically below ~1e-6: the side wheels leave and touch the walls, a kink in the
+    // contact force that the fixed step meets at arbitrary phases.)
+    for pair in results.windows(2) {
+        for sensor in 0..3 {
+            for d in 0..2 {
+                let change =
+                    (pair[0].1[sensor][d] - pair[1].1[sensor][d]).abs() / pair[1].1[sensor][d];
+                assert!(change < 0.005, "sensor {sensor} dir {d}: {change:e}");
+            }
+        }
+    }
 }
 
 #[test]
