@@ -5,7 +5,7 @@
 //! warnings; `RUST_LOG` (e.g. `RUST_LOG=debug`) overrides the level. Bars are drawn only when
 //! stderr is a terminal.
 
-use std::io::Write;
+use std::io::{IsTerminal, Write};
 
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 
@@ -71,6 +71,7 @@ impl Progress {
         let _ = tracing_subscriber::fmt()
             .with_env_filter(filter)
             .with_target(false)
+            .with_ansi(std::io::stderr().is_terminal())
             .with_writer(LogSink { multi: multi.clone() })
             .try_init();
         Progress { multi, quiet }

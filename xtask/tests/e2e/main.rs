@@ -3,5 +3,6 @@
 
 mod bad_input;
 mod calibrate;
+mod modes_and_fixtures;
 mod optimise;
 mod support;
