@@ -27,7 +27,7 @@ pub(crate) const QUICK_TOML: &str = include_str!("../../../fixtures/optimise.tom
 pub(crate) enum PresetName {
     /// `fixtures/optimise.toml`: sized to finish in minutes on a 2-core machine.
     Quick,
-    /// The paper's schedule: Sobol over all 34 parameters, top 14, T_i = 100, T_e = 0.01,
+    /// The paper's schedule: Sobol (N = 128) over all 34 parameters, top 14, T_i = 100, T_e = 0.01,
     /// C_l = 0.9, L_k = 100, n = 5 (METHOD §6), on the vehicle file's full run.
     Paper,
 }
@@ -450,7 +450,7 @@ pub(crate) fn preset(name: PresetName) -> OptimiseConfig {
             },
             selection: SelectionConfig {
                 method: SelectionMethod::Sobol,
-                samples: 64,
+                samples: 128,
                 top_k: 14,
                 ..quick.selection
             },

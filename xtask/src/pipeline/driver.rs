@@ -143,9 +143,47 @@ pub(crate) struct Start {
     pub(crate) state: Option<anneal::MssaState>,
 }
 
-/// Evaluates rows of full x in parallel (current pool), in order.
-fn evaluate_rows<M: ScoredModel>(model: &M, rows: &[Vec<f64>]) -> Vec<Result<Scores, String>> {
-    rows.par_iter().map(|x| model.evaluate(x).map_err(|err| err.to_string())).collect()
+/// Evaluates rows of full x in parallel (current pool), in order, advancing `bar` by one per
+/// finished evaluation.
+fn evaluate_rows<M: ScoredModel>(
+    model: &M,
+    rows: &[Vec<f64>],
+    bar: &ProgressBar,
+) -> Vec<Result<Scores, String>> {
+    rows.par_iter()
+        .map(|x| {
+            let result = model.evaluate(x).map_err(|err| err.to_string());
+            bar.inc(1);
+            result
+        })
+        .collect()
+}
+
+/// A Sobol-step warning in words (`params`: the parameter names).
+fn describe_warning(warning: &sensitivity::SensitivityWarning, params: &[ParameterSpec]) -> String {
+    use sensitivity::SensitivityWarning as W;
+    let output = |idx: usize| OUTPUT_NAMES.get(idx).copied().unwrap_or("?");
+    match warning {
+        W::NegativeIndex { output_idx, param_idx, order, value, conf } => format!(
+            "{} index of {} on {} is clearly negative ({value:.4} ± {conf:.4}): N is too small",
+            match order {
+                sensitivity::IndexOrder::First => "first-order",
+                sensitivity::IndexOrder::Total => "total-effect",
+                _ => "second-order",
+            },
+            params.get(*param_idx).map_or("?", |p| p.name.as_str()),
+            output(*output_idx)
+        ),
+        W::ConstantOutput { output_idx } => {
+            format!("{} is constant over the design: its indices are all 0", output(*output_idx))
+        }
+        W::NotConverged { output_idx, max_change, max_conf } => format!(
+            "indices of {} have not converged (largest change N/2 → N {max_change:.3}, largest \
+             half-width {max_conf:.3}): increase selection.samples",
+            output(*output_idx)
+        ),
+        other => format!("{other:?}"),
+    }
 }
 
 fn record(stage: Stage, x: Vec<f64>, result: &Result<Scores, String>) -> EvaluationRecord {
@@ -183,7 +221,7 @@ impl<M: ScoredModel> sensitivity::BatchEvaluator for SobolModel<'_, M> {
         outputs: &mut [f64],
     ) -> Vec<Result<(), String>> {
         let rows: Vec<Vec<f64>> = inputs.chunks_exact(n_params).map(<[f64]>::to_vec).collect();
-        let results = evaluate_rows(self.model, &rows);
+        let results = evaluate_rows(self.model, &rows, &self.bar);
         let mut log = self.log.lock().expect("invariant: no evaluation panicked");
         let mut out = Vec::with_capacity(rows.len());
         for ((x, result), row_out) in
@@ -195,7 +233,6 @@ impl<M: ScoredModel> sensitivity::BatchEvaluator for SobolModel<'_, M> {
                 row_out[1..].copy_from_slice(&scores.g);
             }));
         }
-        self.bar.inc(out.len() as u64);
         out
     }
 }
@@ -311,8 +348,16 @@ pub(crate) fn select<M: ScoredModel>(
                 n_base: sel.samples,
                 n_runs,
                 n_dropped_blocks: report.dropped.len(),
-                warnings: report.analysis.warnings.iter().map(|w| format!("{w:?}")).collect(),
+                warnings: report
+                    .analysis
+                    .warnings
+                    .iter()
+                    .map(|w| describe_warning(w, params))
+                    .collect(),
             };
+            for warning in &summary.warnings {
+                tracing::warn!("sensitivity: {warning}");
+            }
             let names: Vec<&str> = selection.iter().map(|&i| params[i].name.as_str()).collect();
             tracing::info!("sensitivity: selected {}", names.join(", "));
             let records = sobol.log.into_inner().expect("invariant: no evaluation panicked");
@@ -361,13 +406,12 @@ impl<M: ScoredModel> anneal::Problem for Recording<'_, M> {
         // The driver runs the optimiser with `CurrentPool` inside the caller's pool.
         let dim = self.bounds.dim();
         let rows: Vec<Vec<f64>> = points.chunks_exact(dim).map(|x| self.full_x(x)).collect();
-        let results = evaluate_rows(self.model, &rows);
+        let results = evaluate_rows(self.model, &rows, &self.bar);
         let mut log = self.log.lock().expect("invariant: no evaluation panicked");
         for ((x, result), slot) in rows.into_iter().zip(results).zip(out.iter_mut()) {
             log.push(record(Stage::Annealing, x, &result));
             *slot = result.map(|s| s.ob);
         }
-        self.bar.inc(out.len() as u64);
     }
 }
 

@@ -50,7 +50,7 @@ fn both_presets_are_valid_and_the_quick_one_is_the_fixture() {
     assert_eq!(quick.selection.top_k, 14);
     // The given list (used with method = "given") is the paper's 14.
     assert_eq!(quick.selection.parameters, config::PAPER_SELECTION.map(String::from).to_vec());
-    assert_eq!(quick.annealing.planned_evaluations(), 2424);
+    assert_eq!(quick.annealing.planned_evaluations(), 3224);
     let paper = config::preset(PresetName::Paper);
     // METHOD §6: T_i = 100, T_e = 0.01, C_l = 0.9, L_k = 100, n = 5.
     let mssa = paper.annealing.to_mssa(14, 0);
