@@ -77,6 +77,15 @@ impl Progress {
         Progress { multi, quiet }
     }
 
+    /// Hidden bars and no log subscriber (unit tests).
+    #[cfg(test)]
+    pub(crate) fn silent() -> Progress {
+        Progress {
+            multi: MultiProgress::with_draw_target(indicatif::ProgressDrawTarget::hidden()),
+            quiet: true,
+        }
+    }
+
     /// A bar of `len` steps labelled `prefix`, showing position, rate and ETA; hidden when
     /// quiet.
     pub(crate) fn bar(&self, len: u64, prefix: &'static str) -> ProgressBar {

@@ -209,7 +209,7 @@ fn run_driver(
     resume: bool,
 ) -> Outcome {
     let params = parameters(6);
-    let progress = Progress::init(true);
+    let progress = Progress::silent();
     let settings = DriverSettings {
         parameters: &params,
         selection: &config.selection,
@@ -316,4 +316,92 @@ fn the_documented_example_config_is_valid() {
     assert_eq!(config.selection.bounds["front.air_spring.cz"], [-0.3, 0.3]);
     // Fields the example does not set come from the quick preset.
     assert_eq!(config.annealing.n_starts, config::preset(PresetName::Quick).annealing.n_starts);
+}
+
+/// The default vehicle with short runs (7 s, 5 s recorded: one Sperling window).
+fn short_vehicle() -> monorail_dynamics::vehicle::VehicleDescription {
+    let mut d = monorail_dynamics::vehicle::VehicleDescription::safege_default();
+    d.run.duration_s = 7.0;
+    d.run.transient_s = 2.0;
+    d
+}
+
+#[test]
+fn run_output_maps_onto_the_metrics_records() {
+    use monorail_metrics::swept_volume;
+
+    use super::vehicle_run::{GEARBOX_BUSHING_AREA_M2, evaluate_run_output, trapped_air_volume_m3};
+    let output = monorail_dynamics::vehicle::run_case(&short_vehicle()).unwrap();
+    let config = monorail_metrics::MetricsConfig::project_default();
+    let mut workspace = monorail_metrics::MetricsWorkspace::new(&config).unwrap();
+    let report = evaluate_run_output(&output, &mut workspace).unwrap();
+    assert_eq!(report.sensor_points.len(), 3);
+    assert_eq!(report.tyres.len(), 24);
+    assert_eq!(report.components.len(), 4, "Eq. (36): the four gearbox bushing sets");
+    // Stress (Eq. 27) recomputed by hand from the series: r.m.s. of |F − F_static| over A_s.
+    for (series, stress) in output.gearbox_sets.iter().zip(&report.components) {
+        let n = series.force_x_n.len() as f64;
+        let [sx, sy, sz] = series.static_force_n;
+        let mean_sq = (0..series.force_x_n.len())
+            .map(|i| {
+                (series.force_x_n[i] - sx).powi(2)
+                    + (series.force_y_n[i] - sy).powi(2)
+                    + (series.force_z_n[i] - sz).powi(2)
+            })
+            .sum::<f64>()
+            / n;
+        let expected = mean_sq.sqrt() / GEARBOX_BUSHING_AREA_M2;
+        // Same formula, possibly another summation order: 1e-12 relative.
+        assert!(
+            (stress.stress_rms_pa - expected).abs() <= 1e-12 * expected,
+            "{}: {} vs {expected}",
+            series.name,
+            stress.stress_rms_pa
+        );
+    }
+    // The trapped-air estimate holds: every tyre's largest swept volume stays well below V₀
+    // (Eqs. 28–31 need V = V₀ − ΔV > 0).
+    for tyre in &output.tyres {
+        let v0 = trapped_air_volume_m3(tyre.radius_m, tyre.width_m);
+        let max_swept = tyre
+            .deflection_m
+            .iter()
+            .map(|&d| swept_volume(tyre.radius_m, tyre.width_m, d))
+            .fold(0.0, f64::max);
+        assert!(max_swept < 0.5 * v0, "{}: ΔV {max_swept} m³ vs V₀ {v0} m³", tyre.name);
+    }
+    // The Sperling aggregation of Eq. (33) is the largest over the three points (METHOD §4.1).
+    let max_lateral = report.sensor_points.iter().map(|p| p.lateral_sperling).fold(0.0, f64::max);
+    assert_eq!(report.lateral_sperling, max_lateral);
+}
+
+#[test]
+fn vehicle_objective_uses_common_random_numbers_and_averages_track_seeds() {
+    use super::vehicle::{VehicleObjective, metrics_config};
+    use monorail_dynamics::vehicle::ParamId;
+    let ids: Vec<ParamId> = ["front.air_spring.cz", "rear.driving_wheel.kr"]
+        .iter()
+        .map(|n| n.parse().unwrap())
+        .collect();
+    let metrics = metrics_config(config::SensorChoice::Maximum);
+    let weights = monorail_metrics::Objective::new([0.4, 0.3, 0.1, 0.2]).unwrap();
+    let build = |seeds: Vec<u64>| {
+        VehicleObjective::new(short_vehicle(), ids.clone(), seeds, metrics, weights).unwrap()
+    };
+    let both = build(vec![1, 2]);
+    let x = [0.2, -0.3];
+    let scores = both.evaluate(&x).unwrap();
+    // Common random numbers: the same point scores bit-identically every time, and the
+    // baseline scores exactly g = 1 (Eqs. 33–36).
+    assert_eq!(both.evaluate(&x).unwrap(), scores);
+    assert_eq!(both.evaluate(&[0.0, 0.0]).unwrap().g, [1.0; 4]);
+    // Several seeds: gᵢ is the mean of the per-seed ratios, ob = Σwᵢgᵢ of those means.
+    let one = build(vec![1]).evaluate(&x).unwrap();
+    let two = build(vec![2]).evaluate(&x).unwrap();
+    assert_ne!(one.g, two.g, "two track seeds gave the same metrics");
+    for i in 0..4 {
+        assert_eq!(scores.g[i], (one.g[i] + two.g[i]) / 2.0, "g{}", i + 1);
+    }
+    let weighted: f64 = [0.4, 0.3, 0.1, 0.2].iter().zip(&scores.g).map(|(w, g)| w * g).sum();
+    assert_eq!(scores.ob, weighted);
 }
