@@ -46,7 +46,7 @@ use crate::{
         input,
         measurements::{self, Axis, Measurement, Point},
         progress::Progress,
-        vehicle::{corrected, kmh_to_m_per_s, simulate_report},
+        vehicle::{check_record_length, corrected, kmh_to_m_per_s, simulate_report},
     },
     plot::{LineChart, Series},
 };
@@ -416,6 +416,8 @@ pub(crate) fn run(args: CalibrateArgs) -> anyhow::Result<()> {
         base.run.duration_s = t;
         base.run.validate().map_err(|err| input_error(format!("--duration-s: {err}")))?;
     }
+    check_record_length(&base)
+        .map_err(|message| input_error(format!("--duration-s: {message}")))?;
     let n_threads = args
         .threads
         .map(NonZeroUsize::get)

@@ -35,7 +35,7 @@ use crate::{
         input,
         progress::Progress,
         tables,
-        vehicle::{VehicleObjective, apply_simulation, metrics_config},
+        vehicle::{VehicleObjective, apply_simulation, check_record_length, metrics_config},
     },
     plot::{BarChart, LineChart, Series},
 };
@@ -107,6 +107,9 @@ fn prepare(args: &OptimiseArgs) -> anyhow::Result<RunContext> {
             _ => "simulation.duration_s",
         };
         return Err(source.error(field, err));
+    }
+    if let Err(message) = check_record_length(&description) {
+        return Err(source.error("simulation.duration_s", message));
     }
     let parameters = catalogue
         .entries()

@@ -22,7 +22,12 @@ use serde::Serialize;
 
 use crate::{
     output::{input_error, write_atomic, write_json},
-    pipeline::{input, progress::Progress, vehicle::kmh_to_m_per_s, vehicle_run},
+    pipeline::{
+        input,
+        progress::Progress,
+        vehicle::{check_record_length, kmh_to_m_per_s},
+        vehicle_run,
+    },
     plot::{LineChart, Series},
 };
 
@@ -99,6 +104,13 @@ pub(crate) fn run(args: SimulateArgs) -> anyhow::Result<()> {
         .run
         .validate()
         .map_err(|err| input_error(format!("--duration-s / --speed-kmh: {err}")))?;
+    check_record_length(&description).map_err(|message| {
+        let source = args
+            .vehicle
+            .as_ref()
+            .map_or("--duration-s".to_owned(), |p| format!("--duration-s or {}", p.display()));
+        input_error(format!("{source}: {message}"))
+    })?;
     let vehicle_name = args
         .vehicle
         .as_ref()

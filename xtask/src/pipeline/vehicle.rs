@@ -44,6 +44,21 @@ pub(crate) fn metrics_config(choice: SensorChoice) -> MetricsConfig {
     }
 }
 
+/// Checks that a run records at least one Sperling window (GB/T 5599-2019: 5 s) after its
+/// transient; the message names the recorded length.
+pub(crate) fn check_record_length(description: &VehicleDescription) -> Result<(), String> {
+    let recorded_s = description.run.duration_s - description.run.transient_s;
+    let window_s = MetricsConfig::project_default().sperling.segment_s.unwrap_or(0.0);
+    if recorded_s < window_s {
+        return Err(format!(
+            "duration {} s minus transient {} s records {recorded_s} s, less than one {window_s} s \
+             Sperling window (GB/T 5599-2019)",
+            description.run.duration_s, description.run.transient_s
+        ));
+    }
+    Ok(())
+}
+
 /// Applies the `[simulation]` overrides (speed, duration, transient) to a description.
 pub(crate) fn apply_simulation(description: &mut VehicleDescription, sim: &SimulationConfig) {
     if let Some(v) = sim.speed_kmh {

@@ -89,6 +89,12 @@ fn bad_optimise_configs() {
         &optimise("c.toml"),
         &["c.toml", "line 3", "simulation.duration_s", "-5"],
     );
+    check(
+        "too-short",
+        &[("c.toml", "[simulation]\nduration_s = 5.0\ntransient_s = 2.0\n")],
+        &optimise("c.toml"),
+        &["c.toml", "line 2", "simulation.duration_s", "records 3 s", "Sperling window"],
+    );
     check("no-checkpoint", &[], &["optimise", "--resume", "nowhere"], &["--resume", "nowhere"]);
 }
 
