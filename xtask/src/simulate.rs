@@ -26,7 +26,6 @@ use crate::{
         input,
         progress::Progress,
         vehicle::{check_record_length, kmh_to_m_per_s},
-        vehicle_run,
     },
     plot::{LineChart, Series},
 };
@@ -130,8 +129,9 @@ pub(crate) fn run(args: SimulateArgs) -> anyhow::Result<()> {
     let output = model.run().context("running the vehicle")?;
     let run_s = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    let report = vehicle_run::performance_report(&output, &MetricsConfig::project_default())
-        .context("evaluating the metrics")?;
+    let report =
+        monorail_metrics::vehicle::performance_report(&output, &MetricsConfig::project_default())
+            .context("evaluating the metrics")?;
     let metrics_s = t.elapsed().as_secs_f64();
 
     write_timeseries(&args.out.join("timeseries.csv"), &output, &tyre_names)?;

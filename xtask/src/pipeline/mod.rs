@@ -14,7 +14,6 @@ pub(crate) mod measurements;
 pub(crate) mod progress;
 pub(crate) mod tables;
 pub(crate) mod vehicle;
-pub(crate) mod vehicle_run;
 
 #[cfg(test)]
 mod tests;

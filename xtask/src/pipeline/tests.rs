@@ -327,55 +327,6 @@ fn short_vehicle() -> monorail_dynamics::vehicle::VehicleDescription {
 }
 
 #[test]
-fn run_output_maps_onto_the_metrics_records() {
-    use monorail_metrics::swept_volume;
-
-    use super::vehicle_run::{GEARBOX_BUSHING_AREA_M2, evaluate_run_output, trapped_air_volume_m3};
-    let output = monorail_dynamics::vehicle::run_case(&short_vehicle()).unwrap();
-    let config = monorail_metrics::MetricsConfig::project_default();
-    let mut workspace = monorail_metrics::MetricsWorkspace::new(&config).unwrap();
-    let report = evaluate_run_output(&output, &mut workspace).unwrap();
-    assert_eq!(report.sensor_points.len(), 3);
-    assert_eq!(report.tyres.len(), 24);
-    assert_eq!(report.components.len(), 4, "Eq. (36): the four gearbox bushing sets");
-    // Stress (Eq. 27) recomputed by hand from the series: r.m.s. of |F − F_static| over A_s.
-    for (series, stress) in output.gearbox_sets.iter().zip(&report.components) {
-        let n = series.force_x_n.len() as f64;
-        let [sx, sy, sz] = series.static_force_n;
-        let mean_sq = (0..series.force_x_n.len())
-            .map(|i| {
-                (series.force_x_n[i] - sx).powi(2)
-                    + (series.force_y_n[i] - sy).powi(2)
-                    + (series.force_z_n[i] - sz).powi(2)
-            })
-            .sum::<f64>()
-            / n;
-        let expected = mean_sq.sqrt() / GEARBOX_BUSHING_AREA_M2;
-        // Same formula, possibly another summation order: 1e-12 relative.
-        assert!(
-            (stress.stress_rms_pa - expected).abs() <= 1e-12 * expected,
-            "{}: {} vs {expected}",
-            series.name,
-            stress.stress_rms_pa
-        );
-    }
-    // The trapped-air estimate holds: every tyre's largest swept volume stays well below V₀
-    // (Eqs. 28–31 need V = V₀ − ΔV > 0).
-    for tyre in &output.tyres {
-        let v0 = trapped_air_volume_m3(tyre.radius_m, tyre.width_m);
-        let max_swept = tyre
-            .deflection_m
-            .iter()
-            .map(|&d| swept_volume(tyre.radius_m, tyre.width_m, d))
-            .fold(0.0, f64::max);
-        assert!(max_swept < 0.5 * v0, "{}: ΔV {max_swept} m³ vs V₀ {v0} m³", tyre.name);
-    }
-    // The Sperling aggregation of Eq. (33) is the largest over the three points (METHOD §4.1).
-    let max_lateral = report.sensor_points.iter().map(|p| p.lateral_sperling).fold(0.0, f64::max);
-    assert_eq!(report.lateral_sperling, max_lateral);
-}
-
-#[test]
 fn vehicle_objective_uses_common_random_numbers_and_averages_track_seeds() {
     use super::vehicle::{VehicleObjective, metrics_config};
     use monorail_dynamics::vehicle::ParamId;

@@ -10,6 +10,7 @@
 use monorail_dynamics::vehicle::{ParamId, VehicleDescription, run_case};
 use monorail_metrics::{
     MetricsConfig, MetricsWorkspace, Objective, PerformanceReport, SensorAggregation,
+    vehicle::evaluate_run_output,
 };
 use rayon::prelude::*;
 
@@ -17,7 +18,6 @@ use crate::pipeline::{
     config::{SensorChoice, SimulationConfig},
     driver::ScoredModel,
     evaluations::Scores,
-    vehicle_run::evaluate_run_output,
 };
 
 /// Converts km/h to m/s.

@@ -10,6 +10,7 @@ mod report;
 mod sperling;
 mod stress;
 mod tyres;
+mod vehicle;
 
 /// Sample rate of most test records, Hz.
 pub const FS: f64 = 500.0;

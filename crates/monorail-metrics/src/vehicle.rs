@@ -1,8 +1,11 @@
-//! From the vehicle's run output to the metrics crate's input records: the glue between
-//! `monorail_dynamics::vehicle::RunOutput` (struct of arrays) and
-//! `monorail_metrics::RunRecord` (plain slices), and the one [`PerformanceReport`] of a run.
+//! From the vehicle's run output to this crate's input records: the adapter between
+//! [`monorail_dynamics::vehicle::RunOutput`] (struct of arrays) and [`RunRecord`] (plain
+//! slices), and the one [`PerformanceReport`] of a simulated run.
 //!
-//! (This is logic, not I/O: it moves to `monorail-metrics` once that crate is finished.)
+//! The rest of the crate never sees the vehicle model: a measured record and a simulated one
+//! feed [`MetricsWorkspace`] the same way. This module only decides which of a run's series
+//! are the records of Eqs. (22)–(36), and supplies the two values the vehicle description
+//! lacks.
 //!
 //! Mapping (METHOD §4):
 //! - sensor points: the floor-accelerometer readings (specific force in car-body axes, static
@@ -23,26 +26,27 @@
 //! Both scale absolute values only where they cancel in the objective: g₄ = Σσ/Σσ₀ does not
 //! depend on A_s at all (one A_s for every set), and V₀ enters g₃ only through the logarithm.
 
-use monorail_dynamics::vehicle::RunOutput;
-use monorail_metrics::{
+use crate::{
     ComponentParams, ComponentRecord, MetricsConfig, MetricsError, MetricsWorkspace,
     PerformanceReport, RunRecord, SensorPointRecord, StaticForce, TyreMetricParams, TyreRecord,
     swept_volume,
 };
+use monorail_dynamics::vehicle::RunOutput;
 
 /// Depth of the trapped-air segment as a fraction of the tyre radius (see the module docs).
-pub(crate) const TRAPPED_AIR_DEPTH_PER_RADIUS: f64 = 0.2;
+pub const TRAPPED_AIR_DEPTH_PER_RADIUS: f64 = 0.2;
 
 /// Cross-section area of one gearbox bushing set, m² (see the module docs).
-pub(crate) const GEARBOX_BUSHING_AREA_M2: f64 = 2.0 * std::f64::consts::PI * 0.08 * 0.08;
+pub const GEARBOX_BUSHING_AREA_M2: f64 = 2.0 * std::f64::consts::PI * 0.08 * 0.08;
 
 /// The trapped air volume V₀ of a tyre of radius `radius_m` and width `width_m`, m³.
-pub(crate) fn trapped_air_volume_m3(radius_m: f64, width_m: f64) -> f64 {
+pub fn trapped_air_volume_m3(radius_m: f64, width_m: f64) -> f64 {
     swept_volume(radius_m, width_m, TRAPPED_AIR_DEPTH_PER_RADIUS * radius_m)
 }
 
-/// Every metric of one run, evaluated with `workspace` (one per thread; reused across runs).
-pub(crate) fn evaluate_run_output(
+/// Every metric of one simulated run, evaluated with `workspace` (one per thread; reused across
+/// runs); a record the metrics cannot use is a [`MetricsError`].
+pub fn evaluate_run_output(
     output: &RunOutput,
     workspace: &mut MetricsWorkspace,
 ) -> Result<PerformanceReport, MetricsError> {
@@ -93,7 +97,7 @@ pub(crate) fn evaluate_run_output(
 }
 
 /// [`evaluate_run_output`] with a fresh workspace for `config`.
-pub(crate) fn performance_report(
+pub fn performance_report(
     output: &RunOutput,
     config: &MetricsConfig,
 ) -> Result<PerformanceReport, MetricsError> {
