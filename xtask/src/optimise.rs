@@ -779,3 +779,161 @@ fn print_summary(
         out.display()
     );
 }
+
+/// What `cargo xtask sensitivity --vehicle` takes: the optimise configuration's vehicle,
+/// simulation, objective and `[selection]` settings, with a few overrides.
+#[derive(Debug, Clone)]
+pub(crate) struct VehicleSensitivityArgs {
+    /// Optimise configuration (TOML), as for `optimise --config`.
+    pub(crate) config: Option<PathBuf>,
+    /// Preset under the config file.
+    pub(crate) preset: Option<PresetName>,
+    /// Master seed (scrambling and bootstrap).
+    pub(crate) seed: Option<u64>,
+    /// Base sample size N (overrides `selection.samples`).
+    pub(crate) samples: Option<usize>,
+    /// Parameters to keep (overrides `selection.top_k`).
+    pub(crate) top_k: Option<usize>,
+    /// Worker threads.
+    pub(crate) threads: Option<NonZeroUsize>,
+    /// Output directory.
+    pub(crate) out: PathBuf,
+    /// Warnings only.
+    pub(crate) quiet: bool,
+}
+
+/// `cargo xtask sensitivity --vehicle`: the optimise pipeline's baseline and Sobol step alone
+/// (Eqs. 38–49 over the whole catalogue, common random numbers), without the annealing.
+/// Writes `indices.csv`, `indices_<g>.csv`, `total_effect.svg`, `summary.json`,
+/// `evaluations.csv` and `selection.toml` — a partial optimise configuration with the top-k
+/// names as a given selection — to `args.out`.
+pub(crate) fn run_sensitivity(args: VehicleSensitivityArgs) -> anyhow::Result<()> {
+    let progress = Progress::init(args.quiet);
+    let started = Instant::now();
+    let mut context = prepare(&OptimiseArgs {
+        config: args.config.clone(),
+        preset: args.preset,
+        threads: args.threads,
+        seed: args.seed,
+        resume: None,
+        stop_after_levels: None,
+        out: None,
+        quiet: args.quiet,
+    })?;
+    let n_params = context.parameters.len();
+    let selection = &mut context.config.selection;
+    selection.method = config::SelectionMethod::Sobol;
+    if let Some(n) = args.samples {
+        if n < 2 {
+            return Err(input_error(format!("--samples: must be at least 2, got {n}")));
+        }
+        selection.samples = n;
+    }
+    if let Some(k) = args.top_k {
+        if k == 0 || k > n_params {
+            return Err(input_error(format!(
+                "--top-k: must be 1..={n_params} (the catalogue's size), got {k}"
+            )));
+        }
+        selection.top_k = k;
+    }
+    let config = &context.config;
+    let base = VehicleDescription::from_toml_str(&context.vehicle_toml)
+        .context("invariant: the prepared vehicle parses")?;
+    let ids: Vec<ParamId> = context
+        .parameters
+        .iter()
+        .map(|p| p.name.parse())
+        .collect::<Result<_, _>>()
+        .context("invariant: catalogue names parse")?;
+    let objective = Objective::new(config.objective.weights).context("objective weights")?;
+    let n_threads = args
+        .threads
+        .map(NonZeroUsize::get)
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, NonZeroUsize::get));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(n_threads)
+        .build()
+        .context("building the thread pool")?;
+    let settings = DriverSettings {
+        parameters: &context.parameters,
+        selection: &config.selection,
+        annealing: &config.annealing,
+        seed: config.seed,
+        stop_after_levels: None,
+        progress: &progress,
+    };
+    let (selected, summary, records) = pool.install(|| -> anyhow::Result<_> {
+        let model = VehicleObjective::new(
+            base,
+            ids,
+            context.track_seeds.clone(),
+            metrics_config(config.objective.sensor_aggregation),
+            objective,
+        )?;
+        let mut records = vec![driver::baseline(&model, &settings)?];
+        let (selected, summary, sobol_records) = driver::select(&model, &settings)?;
+        records.extend(sobol_records);
+        Ok((selected, summary, records))
+    })?;
+    let summary = summary.context("invariant: the Sobol step returns its summary")?;
+    let out = &args.out;
+    write_sensitivity(out, &summary)?;
+    let names: Vec<String> = context.parameters.iter().map(|p| p.name.clone()).collect();
+    write_atomic(
+        &out.join("evaluations.csv"),
+        tables::evaluations_csv(&records, &[], &names, None).as_bytes(),
+    )?;
+    let selected_names: Vec<&str> = selected.iter().map(|&i| names[i].as_str()).collect();
+    write_atomic(
+        &out.join("selection.toml"),
+        selection_toml(&summary, &selected_names).as_bytes(),
+    )?;
+    let primary = &summary.outputs[0];
+    println!(
+        "sensitivity: {} parameters, N = {}, {} runs in {:.0} s; top {} by total effect on ob:",
+        names.len(),
+        summary.n_base,
+        records.len(),
+        started.elapsed().as_secs_f64(),
+        selected.len()
+    );
+    for &i in &selected {
+        println!(
+            "  {:<32} ST = {:.4} ± {:.4}   S1 = {:.4} ± {:.4}",
+            names[i],
+            primary.total[i],
+            primary.total_conf[i],
+            primary.first_order[i],
+            primary.first_order_conf[i]
+        );
+    }
+    for warning in &summary.warnings {
+        println!("  warning: {warning}");
+    }
+    println!(
+        "results in {}: indices.csv, indices_<g>.csv, total_effect.svg, summary.json, \
+         evaluations.csv, selection.toml",
+        out.display()
+    );
+    Ok(())
+}
+
+/// `selection.toml`: the top-k names as a `[selection]` table that `optimise --config` accepts.
+fn selection_toml(summary: &SensitivitySummary, selected: &[&str]) -> String {
+    use std::fmt::Write as _;
+    let mut text = format!(
+        "# Written by `cargo xtask sensitivity --vehicle`: the {} parameters with the largest\n\
+         # Sobol total-effect index of ob (N = {}, {} runs). Use it as (part of) an optimise\n\
+         # configuration: `cargo xtask optimise --config selection.toml`.\n\n[selection]\n\
+         method = \"given\"\nparameters = [\n",
+        selected.len(),
+        summary.n_base,
+        summary.n_runs
+    );
+    for name in selected {
+        let _ = writeln!(text, "    \"{name}\",");
+    }
+    text.push_str("]\n");
+    text
+}

@@ -1,9 +1,11 @@
 //! `cargo xtask sensitivity`: Sobol' global sensitivity analysis of a model, ranking and the
 //! top-k selection for the optimiser (the paper's Fig. 9 and its 14 of 34 parameters).
 //!
-//! Models: `--function ishigami` (a = 7, b = 0.1) or `--function sobol-g --g-coeffs a1,a2,…`.
-//! The vehicle's parameter catalogue (`--config FILE`) plugs in through [`analyse_model`], which
-//! takes any `BatchEvaluator` with parameter names, distributions and output names.
+//! Models: `--function ishigami` (a = 7, b = 0.1) or `--function sobol-g --g-coeffs a1,a2,…`;
+//! or `--vehicle`: the vehicle's 34-parameter catalogue against ob and g₁…g₄, the optimise
+//! pipeline's Sobol step alone (`--config FILE` as for `optimise`; see
+//! [`crate::optimise::run_sensitivity`]). [`analyse_model`] takes any `BatchEvaluator` with
+//! parameter names, distributions and output names.
 //!
 //! Outputs in `OUT` (default `out/sensitivity`):
 //! - `indices.csv`: `name,S1,S1_conf,ST,ST_conf` per parameter, in parameter order, for the
@@ -51,15 +53,30 @@ pub(crate) struct SensitivityArgs {
     /// Model to analyse.
     #[arg(long, value_enum, default_value_t = FunctionArg::Ishigami)]
     function: FunctionArg,
+    /// Analyse the vehicle instead: the optimise pipeline's Sobol step over the parameter
+    /// catalogue (writes `selection.toml` for `optimise --config`).
+    #[arg(long, conflicts_with_all = ["function", "g_coeffs", "resamples", "conf_level", "second_order", "drop_failed"])]
+    vehicle: bool,
+    /// With --vehicle: optimise configuration (TOML, docs/config.md) for the vehicle,
+    /// simulation, objective and `[selection]`.
+    #[arg(long, value_name = "FILE", requires = "vehicle")]
+    config: Option<PathBuf>,
+    /// With --vehicle: the preset under the config file [default: quick].
+    #[arg(long, value_enum, requires = "vehicle")]
+    preset: Option<crate::pipeline::config::PresetName>,
+    /// With --vehicle: no progress bars, warnings only.
+    #[arg(long, requires = "vehicle")]
+    quiet: bool,
     /// G-function coefficients a1,a2,… (non-negative; small means influential).
     #[arg(long, value_delimiter = ',', default_value = "0,1,4.5,9,99,99,99,99")]
     g_coeffs: Vec<f64>,
-    /// Base sample size N (a power of two keeps Sobol' balance); N(D + 2) model runs.
-    #[arg(long, value_name = "N", default_value_t = 8192)]
-    samples: usize,
-    /// Seed of the scrambling and the bootstrap.
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
+    /// Base sample size N (a power of two keeps Sobol' balance); N(D + 2) model runs
+    /// [default: 8192; with --vehicle the config's `selection.samples`].
+    #[arg(long, value_name = "N")]
+    samples: Option<usize>,
+    /// Seed of the scrambling and the bootstrap [default: 0; with --vehicle the config's].
+    #[arg(long)]
+    seed: Option<u64>,
     /// Bootstrap resamples for the confidence intervals (0 disables them).
     #[arg(long, default_value_t = 100)]
     resamples: usize,
@@ -78,9 +95,9 @@ pub(crate) struct SensitivityArgs {
     /// Skip (drop the Saltelli block of) failed runs instead of stopping at the first one.
     #[arg(long)]
     drop_failed: bool,
-    /// Output directory.
-    #[arg(long, value_name = "DIR", default_value = "out/sensitivity")]
-    out: PathBuf,
+    /// Output directory [default: out/sensitivity, with --vehicle out/sensitivity-vehicle].
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
 }
 
 /// Run options shared by every model: what the flags say, independent of the model.
@@ -106,9 +123,22 @@ pub(crate) struct Settings {
 
 /// Runs `cargo xtask sensitivity`.
 pub(crate) fn run(args: SensitivityArgs) -> anyhow::Result<()> {
+    if args.vehicle {
+        return crate::optimise::run_sensitivity(crate::optimise::VehicleSensitivityArgs {
+            config: args.config,
+            preset: args.preset,
+            seed: args.seed,
+            samples: args.samples,
+            top_k: args.top_k,
+            threads: args.threads,
+            out: args.out.unwrap_or_else(|| PathBuf::from("out/sensitivity-vehicle")),
+            quiet: args.quiet,
+        });
+    }
+    let out = args.out.unwrap_or_else(|| PathBuf::from("out/sensitivity"));
     let settings = Settings {
-        samples: args.samples,
-        seed: args.seed,
+        samples: args.samples.unwrap_or(8192),
+        seed: args.seed.unwrap_or(0),
         resamples: args.resamples,
         conf_level: args.conf_level,
         threads: args.threads,
@@ -125,7 +155,7 @@ pub(crate) fn run(args: SensitivityArgs) -> anyhow::Result<()> {
                 &sensitivity::Ishigami::parameter_space(),
                 &["ishigami".to_owned()],
                 &settings,
-                &args.out,
+                &out,
             )?;
             print_analytic(&report, &model.analytic());
         }
@@ -136,7 +166,7 @@ pub(crate) fn run(args: SensitivityArgs) -> anyhow::Result<()> {
                 &model.parameter_space(),
                 &["g".to_owned()],
                 &settings,
-                &args.out,
+                &out,
             )?;
             print_analytic(&report, &model.analytic());
         }

@@ -15,16 +15,20 @@ fn scratch_dir(name: &str) -> PathBuf {
 fn args(out: PathBuf) -> SensitivityArgs {
     SensitivityArgs {
         function: FunctionArg::SobolG,
+        vehicle: false,
+        config: None,
+        preset: None,
+        quiet: false,
         g_coeffs: vec![0.0, 1.0, 4.5, 9.0, 99.0, 99.0],
-        samples: 2048,
-        seed: 3,
+        samples: Some(2048),
+        seed: Some(3),
         resamples: 50,
         conf_level: 0.95,
         threads: None,
         top_k: Some(2),
         second_order: false,
         drop_failed: false,
-        out,
+        out: Some(out),
     }
 }
 
@@ -75,7 +79,7 @@ fn bad_flags_are_input_errors() {
     let mut bad_level = args(out.clone());
     bad_level.conf_level = 0.0;
     let mut bad_samples = args(out.clone());
-    bad_samples.samples = 1;
+    bad_samples.samples = Some(1);
     for bad in [bad_k, bad_coeff, bad_level, bad_samples] {
         let err = run(bad).expect_err("bad input");
         assert!(is_input_error(&err), "{err:#}");

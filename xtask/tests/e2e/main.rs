@@ -5,4 +5,5 @@ mod bad_input;
 mod calibrate;
 mod modes_and_fixtures;
 mod optimise;
+mod sensitivity;
 mod support;
