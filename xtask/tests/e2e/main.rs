@@ -1,6 +1,7 @@
 //! End-to-end tests of the vehicle pipelines: the built `xtask` binary is run on tiny budgets
 //! and short simulations, and its output files are checked (issue 8's list).
 
+mod anneal;
 mod bad_input;
 mod calibrate;
 mod modes_and_fixtures;
