@@ -59,7 +59,8 @@ pub(crate) struct OptimiseArgs {
     /// from the checkpoint. Output goes to DIR unless --out is given.
     #[arg(long, value_name = "DIR", conflicts_with_all = ["config", "preset", "seed"])]
     resume: Option<PathBuf>,
-    /// Stop (resumably) after this many temperature levels, e.g. to split a long run.
+    /// Stop (resumably) after this many temperature levels, e.g. to split a long run; 0 stops
+    /// after the baseline and the selection step, before any annealing.
     #[arg(long, value_name = "K")]
     stop_after_levels: Option<u32>,
     /// Output directory [default: out/optimise, or the --resume DIR].

@@ -494,6 +494,10 @@ pub(crate) fn anneal_stage<M: ScoredModel>(
     checkpoint: Option<&mut CheckpointWriter>,
 ) -> anyhow::Result<Outcome> {
     let Start { selection, sensitivity, records, state } = start;
+    if settings.stop_after_levels == Some(0) && state.is_none() {
+        // Stop after the selection: the caller's checkpoint already holds it and its records.
+        return Ok(Outcome::Stopped { levels: 0 });
+    }
     let params = settings.parameters;
     let lower: Vec<f64> = selection.iter().map(|&i| params[i].x_min).collect();
     let upper: Vec<f64> = selection.iter().map(|&i| params[i].x_max).collect();

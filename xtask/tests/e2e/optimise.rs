@@ -152,8 +152,20 @@ fn one_and_two_threads_give_the_same_result() {
 
 #[test]
 fn stopped_and_resumed_run_equals_the_uninterrupted_one() {
+    stop_and_resume(2);
+}
+
+#[test]
+fn stopped_after_the_selection_and_resumed_equals_the_uninterrupted_one() {
+    stop_and_resume(0);
+}
+
+/// Stops after `k` levels (0: after the selection, before any annealing), resumes on another
+/// thread count, and compares every output with the uninterrupted reference run.
+fn stop_and_resume(k: u32) {
     let reference = reference();
-    let dir = scratch("optimise-resume");
+    let dir = scratch(&format!("optimise-resume-{k}"));
+    let k_text = k.to_string();
     std::fs::write(dir.join("tiny.toml"), TINY).unwrap();
     let first = xtask(
         &dir,
@@ -166,12 +178,12 @@ fn stopped_and_resumed_run_equals_the_uninterrupted_one() {
             "--out",
             "out",
             "--stop-after-levels",
-            "2",
+            &k_text,
             "--quiet",
         ],
     );
-    let stdout = expect_success(&first, "optimise --stop-after-levels 2");
-    assert!(stdout.contains("stopped after 2"), "{stdout}");
+    let stdout = expect_success(&first, "optimise --stop-after-levels");
+    assert!(stdout.contains(&format!("stopped after {k} ")), "{stdout}");
     assert!(!dir.join("out/result.json").exists(), "a stopped run wrote a result");
     let second = xtask(&dir, &["optimise", "--resume", "out", "--threads", "1", "--quiet"]);
     expect_success(&second, "optimise --resume");
