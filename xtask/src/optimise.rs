@@ -219,7 +219,8 @@ pub(crate) fn run(args: OptimiseArgs) -> anyhow::Result<()> {
         timings.baseline_s = t.elapsed().as_secs_f64();
         let b = &model.baselines()[0];
         tracing::info!(
-            "baseline: W_y = {:.3}, W_z = {:.3}, wear {:.4e} N/m², noise {:.1} dB, stress {:.4e} Pa",
+            "baseline: W_y = {:.3}, W_z = {:.3}; sums: wear {:.4e} N/m², noise {:.1} dB, stress \
+             {:.4e} Pa (Eqs. 33-36)",
             b.lateral_sperling,
             b.vertical_sperling,
             b.totals.wear_n_per_m2,

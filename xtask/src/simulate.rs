@@ -158,14 +158,17 @@ pub(crate) fn run(args: SimulateArgs) -> anyhow::Result<()> {
     };
     write_json(&args.out.join("metrics.json"), &file)?;
     println!(
-        "simulate: W_y = {:.3} ({:?}), W_z = {:.3} ({:?}); wear {:.4e} N/m², noise {:.1} dB, \
-         stress {:.4e} Pa; run {:.2} s, metrics {:.3} s",
+        "simulate: W_y = {:.3} ({:?}), W_z = {:.3} ({:?}); sums over {} tyres: wear {:.4e} N/m², \
+         noise {:.1} dB; over {} bushing sets: stress {:.4e} Pa (Eqs. 33-36); run {:.2} s, \
+         metrics {:.3} s",
         report.lateral_sperling,
         report.lateral_rating,
         report.vertical_sperling,
         report.vertical_rating,
+        report.tyres.len(),
         report.totals.wear_n_per_m2,
         report.totals.noise_db,
+        report.components.len(),
         report.totals.stress_pa,
         run_s,
         metrics_s
