@@ -19,7 +19,9 @@ use std::{
 };
 
 use anyhow::Context;
-use monorail_dynamics::vehicle::{ParamId, VehicleDescription, VehicleModel, correction_factor};
+use monorail_dynamics::vehicle::{
+    ParamId, VehicleDescription, VehicleModel, WheelKind, correction_factor,
+};
 use monorail_metrics::{Objective, PerformanceReport};
 use serde::{Deserialize, Serialize};
 
@@ -294,6 +296,8 @@ struct BestRun {
     scores: Scores,
     reports: Vec<PerformanceReport>,
     baseline_names: RunNames,
+    deflection_before: StaticDeflections,
+    deflection_after: StaticDeflections,
 }
 
 /// Names of the tyres and gearbox sets of a run, for plot labels.
@@ -319,7 +323,9 @@ impl BestRun {
             tyres: vehicle.tyres().iter().map(|t| t.name.clone()).collect(),
             components: vehicle.gearbox_sets().iter().map(|c| c.name.clone()).collect(),
         };
-        Ok(Self { x, scores, reports, baseline_names })
+        let deflection_before = static_deflections(model.base())?;
+        let deflection_after = static_deflections(&model.description_at(&x)?)?;
+        Ok(Self { x, scores, reports, baseline_names, deflection_before, deflection_after })
     }
 }
 
@@ -345,6 +351,32 @@ fn metric_summary(seed: u64, r: &PerformanceReport) -> MetricSummary {
         noise_db: r.totals.noise_db,
         stress_pa: r.totals.stress_pa,
     }
+}
+
+/// The largest static radial deflection of each wheel kind at the static equilibrium, m: what
+/// softer tyres cost in ride height and tyre load capacity, which the objective does not see.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+struct StaticDeflections {
+    driving_m: f64,
+    guide_m: f64,
+    stable_m: f64,
+}
+
+/// Solves the static equilibrium of `description` and reads each tyre's deflection there.
+fn static_deflections(description: &VehicleDescription) -> anyhow::Result<StaticDeflections> {
+    let mut model = VehicleModel::new(description)?;
+    let equilibrium = model.settle()?;
+    let mut out = StaticDeflections { driving_m: 0.0, guide_m: 0.0, stable_m: 0.0 };
+    for (k, info) in model.tyres().iter().enumerate() {
+        let deflection = model.tyre_state(k, 0.0, &equilibrium.state).deflection_m;
+        let slot = match info.kind {
+            WheelKind::Driving => &mut out.driving_m,
+            WheelKind::Guide => &mut out.guide_m,
+            WheelKind::Stable => &mut out.stable_m,
+        };
+        *slot = slot.max(deflection);
+    }
+    Ok(out)
 }
 
 /// One selected parameter before and after.
@@ -373,6 +405,8 @@ struct ResultFile {
     parameters: Vec<ParameterChange>,
     metrics_before: Vec<MetricSummary>,
     metrics_after: Vec<MetricSummary>,
+    static_deflection_before: StaticDeflections,
+    static_deflection_after: StaticDeflections,
     selection_method: config::SelectionMethod,
     stop_reason: monorail_anneal::StopReason,
     best_chain: usize,
@@ -433,6 +467,8 @@ fn result_file(
             .zip(&best.reports)
             .map(|(&seed, r)| metric_summary(seed, r))
             .collect(),
+        static_deflection_before: best.deflection_before,
+        static_deflection_after: best.deflection_after,
         selection_method: context.config.selection.method,
         stop_reason: finished.report.stop_reason,
         best_chain: finished.report.best_chain,
@@ -775,6 +811,17 @@ fn print_summary(
             correction_factor(best.x[idx])
         );
     }
+    let (b, a) = (best.deflection_before, best.deflection_after);
+    println!(
+        "  largest static tyre deflection, mm (not in the objective): driving {:.1} -> {:.1}, \
+         guide {:.1} -> {:.1}, stable {:.1} -> {:.1}",
+        1e3 * b.driving_m,
+        1e3 * a.driving_m,
+        1e3 * b.guide_m,
+        1e3 * a.guide_m,
+        1e3 * b.stable_m,
+        1e3 * a.stable_m
+    );
     println!(
         "results in {}: result.json, best_vehicle.toml, history.csv, evaluations.csv, \
          pareto.csv, run.json, *.svg",

@@ -102,6 +102,28 @@ fn result_is_consistent_and_never_worse_than_the_baseline() {
 }
 
 #[test]
+fn static_tyre_deflections_are_reported_and_carry_the_weight() {
+    use monorail_dynamics::vehicle::{ParamId, VehicleDescription, VehicleModel};
+    let result = read_json(&reference().join("result.json"));
+    let before = &result["static_deflection_before"];
+    let after = &result["static_deflection_after"];
+    // At rest the radial law (Eq. 8) is F = k_r·δ, and the 8 running tyres carry the weight, so
+    // their deflections sum to W/k_r: the largest is at least the mean W/(8k_r), and with the
+    // two bogies loaded nearly alike, not much more.
+    let description = VehicleDescription::safege_default();
+    let weight_n = VehicleModel::new(&description).unwrap().settle().unwrap().weight_n;
+    let kr: f64 = "front.driving_wheel.kr".parse::<ParamId>().unwrap().value(&description.vehicle);
+    let mean = weight_n / (8.0 * kr);
+    let driving = num(&before["driving_m"], "driving_m");
+    assert!(driving >= mean * (1.0 - 1e-9) && driving <= 1.25 * mean, "{driving} vs {mean}");
+    // The side wheels are preloaded against the walls; every kind is in contact before and after.
+    for kind in ["driving_m", "guide_m", "stable_m"] {
+        let (b, a) = (num(&before[kind], kind), num(&after[kind], kind));
+        assert!(b > 0.0 && a > 0.0, "{kind}: {b} -> {a}");
+    }
+}
+
+#[test]
 fn simulate_on_best_vehicle_reproduces_the_reported_metrics() {
     let out = reference();
     let dir = out.parent().unwrap().join("resimulate");
