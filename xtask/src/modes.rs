@@ -92,12 +92,12 @@ pub(crate) fn run(args: ModesArgs) -> anyhow::Result<()> {
     write_atomic(&args.out.join("car_body_modes.csv"), car.as_bytes())?;
     write_atomic(&args.out.join("modes.csv"), all.as_bytes())?;
     println!(
-        "{:<24} {:>10} {:>10} {:>9} {:>6}",
+        "{:<26} {:>10} {:>10} {:>9} {:>6}",
         "car-body mode", "f_n, Hz", "f_d, Hz", "zeta", "dof"
     );
     for m in &modal.car_body_modes {
         println!(
-            "{:<24} {:>10.3} {:>10.3} {:>9.3} {:>6}",
+            "{:<26} {:>10.3} {:>10.3} {:>9.3} {:>6}",
             m.label,
             m.natural_frequency_hz,
             m.damped_frequency_hz,

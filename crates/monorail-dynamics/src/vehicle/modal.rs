@@ -8,7 +8,8 @@
 //!
 //! | label | dominant car-body coordinate |
 //! |---|---|
-//! | `longitudinal` | x (the traction controller's slow mode) |
+//! | `surge (traction control)` | x, the lowest such mode (the traction controller's slow spring–damper) |
+//! | `longitudinal (suspension)` | x, any higher one (the car body against the bogies) |
 //! | `lower sway (pendulum)` | y or roll, the lower of the two lateral/roll modes |
 //! | `upper sway (roll)` | y or roll, the higher one |
 //! | `bounce` | z |
@@ -84,11 +85,19 @@ impl VehicleModel {
             candidates.push((mode_index, mode, car_share, Dof::ALL[dof_idx]));
         }
         let mut sway_seen = 0;
+        let mut surge_seen = 0;
         let car_body_modes = candidates
             .into_iter()
             .map(|(mode_index, mode, car_body_share, dominant_dof)| {
                 let label = match dominant_dof {
-                    Dof::X => "longitudinal",
+                    Dof::X => {
+                        surge_seen += 1;
+                        if surge_seen == 1 {
+                            "surge (traction control)"
+                        } else {
+                            "longitudinal (suspension)"
+                        }
+                    }
                     Dof::Y | Dof::Rx => {
                         sway_seen += 1;
                         if sway_seen == 1 { "lower sway (pendulum)" } else { "upper sway (roll)" }
