@@ -19,9 +19,7 @@ use std::{
 };
 
 use anyhow::Context;
-use monorail_dynamics::vehicle::{
-    ParamId, VehicleDescription, VehicleModel, WheelKind, correction_factor,
-};
+use monorail_dynamics::vehicle::{ParamId, VehicleDescription, VehicleModel, correction_factor};
 use monorail_metrics::{Objective, PerformanceReport};
 use serde::{Deserialize, Serialize};
 
@@ -37,7 +35,10 @@ use crate::{
         input,
         progress::Progress,
         tables,
-        vehicle::{VehicleObjective, apply_simulation, check_record_length, metrics_config},
+        vehicle::{
+            StaticDeflections, VehicleObjective, apply_simulation, check_record_length,
+            metrics_config, static_deflections,
+        },
     },
     plot::{BarChart, LineChart, Series},
 };
@@ -113,6 +114,20 @@ fn prepare(args: &OptimiseArgs) -> anyhow::Result<RunContext> {
     }
     if let Err(message) = check_record_length(&description) {
         return Err(source.error("simulation.duration_s", message));
+    }
+    let limits = config.constraints.max_static_deflection_m;
+    if limits.any() {
+        // The baseline is the first recorded point and the fallback answer: it must be feasible.
+        let baseline = static_deflections(&description)?;
+        if let Some((kind, value, limit)) = baseline.first_violation(&limits) {
+            return Err(source.error(
+                &format!("constraints.max_static_deflection_m.{kind}"),
+                format!(
+                    "the vehicle as described already deflects its {kind} wheels {value:.5} m \
+                     at rest, more than the limit {limit} m"
+                ),
+            ));
+        }
     }
     let parameters = catalogue
         .entries()
@@ -217,7 +232,8 @@ pub(crate) fn run(args: OptimiseArgs) -> anyhow::Result<()> {
             context.track_seeds.clone(),
             metrics_config(config.objective.sensor_aggregation),
             objective,
-        )?;
+        )?
+        .with_limits(config.constraints.max_static_deflection_m);
         timings.baseline_s = t.elapsed().as_secs_f64();
         let b = &model.baselines()[0];
         tracing::info!(
@@ -351,32 +367,6 @@ fn metric_summary(seed: u64, r: &PerformanceReport) -> MetricSummary {
         noise_db: r.totals.noise_db,
         stress_pa: r.totals.stress_pa,
     }
-}
-
-/// The largest static radial deflection of each wheel kind at the static equilibrium, m: what
-/// softer tyres cost in ride height and tyre load capacity, which the objective does not see.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-struct StaticDeflections {
-    driving_m: f64,
-    guide_m: f64,
-    stable_m: f64,
-}
-
-/// Solves the static equilibrium of `description` and reads each tyre's deflection there.
-fn static_deflections(description: &VehicleDescription) -> anyhow::Result<StaticDeflections> {
-    let mut model = VehicleModel::new(description)?;
-    let equilibrium = model.settle()?;
-    let mut out = StaticDeflections { driving_m: 0.0, guide_m: 0.0, stable_m: 0.0 };
-    for (k, info) in model.tyres().iter().enumerate() {
-        let deflection = model.tyre_state(k, 0.0, &equilibrium.state).deflection_m;
-        let slot = match info.kind {
-            WheelKind::Driving => &mut out.driving_m,
-            WheelKind::Guide => &mut out.guide_m,
-            WheelKind::Stable => &mut out.stable_m,
-        };
-        *slot = slot.max(deflection);
-    }
-    Ok(out)
 }
 
 /// One selected parameter before and after.
@@ -793,7 +783,8 @@ fn print_summary(
     let s = best.scores;
     let n_invalid = finished.records.iter().filter(|r| r.error.is_some()).count();
     println!(
-        "optimise: {} parameters, {} evaluations ({n_invalid} diverged, filtered) in {:.0} s",
+        "optimise: {} parameters, {} evaluations ({n_invalid} invalid: diverged or outside the \
+         constraints, filtered) in {:.0} s",
         finished.selection.len(),
         finished.records.len(),
         timings.total_s

@@ -151,6 +151,33 @@ pub(crate) struct ObjectiveConfig {
     pub(crate) sensor_aggregation: SensorChoice,
 }
 
+/// Upper limits on the largest static radial deflection of each wheel kind at equilibrium, m
+/// (None: no limit).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub(crate) struct DeflectionLimits {
+    /// Driving (running) wheels.
+    pub(crate) driving: Option<f64>,
+    /// Guide wheels.
+    pub(crate) guide: Option<f64>,
+    /// Stable wheels.
+    pub(crate) stable: Option<f64>,
+}
+
+impl DeflectionLimits {
+    /// Whether any limit is set.
+    pub(crate) fn any(&self) -> bool {
+        self.driving.is_some() || self.guide.is_some() || self.stable.is_some()
+    }
+}
+
+/// `[constraints]`: feasibility limits the annealing enforces (the Sobol step analyses the
+/// unconstrained model). A trial point outside them is invalid, like a diverging run.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub(crate) struct ConstraintsConfig {
+    /// `[constraints.max_static_deflection_m]`.
+    pub(crate) max_static_deflection_m: DeflectionLimits,
+}
+
 /// `[selection]`: the parameters the optimiser moves.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub(crate) struct SelectionConfig {
@@ -228,6 +255,9 @@ pub(crate) struct OptimiseConfig {
     pub(crate) selection: SelectionConfig,
     /// `[annealing]`.
     pub(crate) annealing: AnnealingConfig,
+    /// `[constraints]`.
+    #[serde(default)]
+    pub(crate) constraints: ConstraintsConfig,
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -249,6 +279,23 @@ struct OptimiseFile {
     selection: SelectionFile,
     #[serde(default)]
     annealing: AnnealingFile,
+    #[serde(default)]
+    constraints: ConstraintsFile,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ConstraintsFile {
+    #[serde(default)]
+    max_static_deflection_m: DeflectionLimitsFile,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DeflectionLimitsFile {
+    driving: Option<f64>,
+    guide: Option<f64>,
+    stable: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -333,7 +380,8 @@ fn merge(base: OptimiseConfig, file: OptimiseFile, base_dir: &Path) -> OptimiseC
     let resolve = |p: PathBuf| if p.is_relative() { base_dir.join(p) } else { p };
     let (v, s, o, sel, a) =
         (file.vehicle, file.simulation, file.objective, file.selection, file.annealing);
-    let b = base;
+    let (limits, b) = (file.constraints.max_static_deflection_m, base);
+    let base_limits = b.constraints.max_static_deflection_m;
     OptimiseConfig {
         preset: b.preset,
         seed: file.seed.unwrap_or(b.seed),
@@ -381,6 +429,13 @@ fn merge(base: OptimiseConfig, file: OptimiseFile, base_dir: &Path) -> OptimiseC
             initial_step: a.initial_step.unwrap_or(b.annealing.initial_step),
             step_exponent: a.step_exponent.unwrap_or(b.annealing.step_exponent),
             min_step: a.min_step.unwrap_or(b.annealing.min_step),
+        },
+        constraints: ConstraintsConfig {
+            max_static_deflection_m: DeflectionLimits {
+                driving: limits.driving.or(base_limits.driving),
+                guide: limits.guide.or(base_limits.guide),
+                stable: limits.stable.or(base_limits.stable),
+            },
         },
     }
 }
@@ -430,6 +485,7 @@ fn skeleton(preset: PresetName) -> OptimiseConfig {
             step_exponent: 0.5,
             min_step: 1e-12,
         },
+        constraints: ConstraintsConfig::default(),
     }
 }
 
@@ -606,6 +662,20 @@ pub(crate) fn validate(
                     format!("must be in (0, 1), got {}", sel.conf_level),
                 );
             }
+        }
+    }
+
+    let limits = &config.constraints.max_static_deflection_m;
+    for (kind, limit) in
+        [("driving", limits.driving), ("guide", limits.guide), ("stable", limits.stable)]
+    {
+        if let Some(v) = limit
+            && !positive_finite(v)
+        {
+            return err(
+                &format!("constraints.max_static_deflection_m.{kind}"),
+                format!("must be a positive deflection in m, got {v}"),
+            );
         }
     }
 

@@ -36,6 +36,12 @@ pub(crate) trait ScoredModel: Sync {
     /// Scores of the full correction vector `x` (one exponent per parameter). Must return an
     /// error rather than non-finite scores.
     fn evaluate(&self, x: &[f64]) -> Result<Scores, Self::Error>;
+
+    /// [`ScoredModel::evaluate`], or an error when `x` is outside the model's feasibility
+    /// constraints (the annealing calls this; the baseline and the Sobol step do not).
+    fn evaluate_feasible(&self, x: &[f64]) -> Result<Scores, Self::Error> {
+        self.evaluate(x)
+    }
 }
 
 /// One parameter the driver may move, with its range of x.
@@ -149,10 +155,12 @@ fn evaluate_rows<M: ScoredModel>(
     model: &M,
     rows: &[Vec<f64>],
     bar: &ProgressBar,
+    feasible_only: bool,
 ) -> Vec<Result<Scores, String>> {
     rows.par_iter()
         .map(|x| {
-            let result = model.evaluate(x).map_err(|err| err.to_string());
+            let result = if feasible_only { model.evaluate_feasible(x) } else { model.evaluate(x) };
+            let result = result.map_err(|err| err.to_string());
             bar.inc(1);
             result
         })
@@ -221,7 +229,7 @@ impl<M: ScoredModel> sensitivity::BatchEvaluator for SobolModel<'_, M> {
         outputs: &mut [f64],
     ) -> Vec<Result<(), String>> {
         let rows: Vec<Vec<f64>> = inputs.chunks_exact(n_params).map(<[f64]>::to_vec).collect();
-        let results = evaluate_rows(self.model, &rows, &self.bar);
+        let results = evaluate_rows(self.model, &rows, &self.bar, false);
         let mut log = self.log.lock().expect("invariant: no evaluation panicked");
         let mut out = Vec::with_capacity(rows.len());
         for ((x, result), row_out) in
@@ -394,7 +402,7 @@ impl<M: ScoredModel> anneal::Problem for Recording<'_, M> {
     }
 
     fn evaluate(&self, x: &[f64]) -> Result<f64, String> {
-        self.model.evaluate(&self.full_x(x)).map(|s| s.ob).map_err(|err| err.to_string())
+        self.model.evaluate_feasible(&self.full_x(x)).map(|s| s.ob).map_err(|err| err.to_string())
     }
 
     fn evaluate_batch(
@@ -406,7 +414,7 @@ impl<M: ScoredModel> anneal::Problem for Recording<'_, M> {
         // The driver runs the optimiser with `CurrentPool` inside the caller's pool.
         let dim = self.bounds.dim();
         let rows: Vec<Vec<f64>> = points.chunks_exact(dim).map(|x| self.full_x(x)).collect();
-        let results = evaluate_rows(self.model, &rows, &self.bar);
+        let results = evaluate_rows(self.model, &rows, &self.bar, true);
         let mut log = self.log.lock().expect("invariant: no evaluation panicked");
         for ((x, result), slot) in rows.into_iter().zip(results).zip(out.iter_mut()) {
             log.push(record(Stage::Annealing, x, &result));

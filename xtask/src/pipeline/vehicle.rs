@@ -7,15 +7,16 @@
 //! track seeds, each gᵢ is the mean over the seeds of that seed's ratio to its own baseline, and
 //! ob = Σwᵢgᵢ of those means (Eq. 37 stays exact for the reported values).
 
-use monorail_dynamics::vehicle::{ParamId, VehicleDescription, run_case};
+use monorail_dynamics::vehicle::{ParamId, VehicleDescription, VehicleModel, WheelKind, run_case};
 use monorail_metrics::{
     MetricsConfig, MetricsWorkspace, Objective, PerformanceReport, SensorAggregation,
     vehicle::evaluate_run_output,
 };
 use rayon::prelude::*;
+use serde::Serialize;
 
 use crate::pipeline::{
-    config::{SensorChoice, SimulationConfig},
+    config::{DeflectionLimits, SensorChoice, SimulationConfig},
     driver::ScoredModel,
     evaluations::Scores,
 };
@@ -98,6 +99,63 @@ pub(crate) fn simulate_report(
     Ok(evaluate_run_output(&output, &mut workspace)?)
 }
 
+/// The largest static radial deflection of each wheel kind at the static equilibrium, m: what
+/// softer tyres cost in ride height and tyre load capacity, which the objective does not see.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub(crate) struct StaticDeflections {
+    /// Driving wheels, m.
+    pub(crate) driving_m: f64,
+    /// Guide wheels, m.
+    pub(crate) guide_m: f64,
+    /// Stable wheels, m.
+    pub(crate) stable_m: f64,
+}
+
+/// Solves the static equilibrium of `description` and reads each tyre's deflection there.
+pub(crate) fn static_deflections(
+    description: &VehicleDescription,
+) -> anyhow::Result<StaticDeflections> {
+    let mut model = VehicleModel::new(description)?;
+    let equilibrium = model.settle()?;
+    let mut out = StaticDeflections { driving_m: 0.0, guide_m: 0.0, stable_m: 0.0 };
+    for (k, info) in model.tyres().iter().enumerate() {
+        let deflection = model.tyre_state(k, 0.0, &equilibrium.state).deflection_m;
+        let slot = match info.kind {
+            WheelKind::Driving => &mut out.driving_m,
+            WheelKind::Guide => &mut out.guide_m,
+            WheelKind::Stable => &mut out.stable_m,
+        };
+        *slot = slot.max(deflection);
+    }
+    Ok(out)
+}
+
+impl StaticDeflections {
+    /// The first limit this exceeds: (wheel kind, deflection, limit), m.
+    pub(crate) fn first_violation(
+        &self,
+        limits: &DeflectionLimits,
+    ) -> Option<(&'static str, f64, f64)> {
+        [
+            ("driving", self.driving_m, limits.driving),
+            ("guide", self.guide_m, limits.guide),
+            ("stable", self.stable_m, limits.stable),
+        ]
+        .into_iter()
+        .find_map(|(kind, value, limit)| limit.filter(|&l| value > l).map(|l| (kind, value, l)))
+    }
+
+    /// [`StaticDeflections::first_violation`] in words naming the config field.
+    pub(crate) fn violation(&self, limits: &DeflectionLimits) -> Option<String> {
+        self.first_violation(limits).map(|(kind, value, limit)| {
+            format!(
+                "constraint: the largest static deflection of the {kind} wheels, {value:.5} m, \
+                 exceeds constraints.max_static_deflection_m.{kind} = {limit} m"
+            )
+        })
+    }
+}
+
 /// The optimisation objective over the full catalogue x.
 #[derive(Debug, Clone)]
 pub(crate) struct VehicleObjective {
@@ -107,6 +165,7 @@ pub(crate) struct VehicleObjective {
     metrics: MetricsConfig,
     objective: Objective,
     baselines: Vec<PerformanceReport>,
+    limits: DeflectionLimits,
 }
 
 impl VehicleObjective {
@@ -125,7 +184,20 @@ impl VehicleObjective {
             .map(|&seed| simulate_report(&corrected(&base, &ids, &zeros, seed)?, &metrics))
             .collect::<anyhow::Result<Vec<_>>>()
             .map_err(|err| err.context("baseline run failed"))?;
-        Ok(Self { base, ids, track_seeds, metrics, objective, baselines })
+        Ok(Self {
+            base,
+            ids,
+            track_seeds,
+            metrics,
+            objective,
+            baselines,
+            limits: DeflectionLimits::default(),
+        })
+    }
+
+    /// The objective with feasibility `limits` for [`ScoredModel::evaluate_feasible`].
+    pub(crate) fn with_limits(self, limits: DeflectionLimits) -> Self {
+        Self { limits, ..self }
     }
 
     /// The base description (simulation overrides applied, no corrections).
@@ -196,5 +268,16 @@ impl ScoredModel for VehicleObjective {
     fn evaluate(&self, x: &[f64]) -> anyhow::Result<Scores> {
         let reports = self.reports_at(x)?;
         self.scores_of(&reports)
+    }
+
+    fn evaluate_feasible(&self, x: &[f64]) -> anyhow::Result<Scores> {
+        if self.limits.any() {
+            // Static deflections do not depend on the track seed: one equilibrium decides.
+            let deflections = static_deflections(&self.description_at(x)?)?;
+            if let Some(violation) = deflections.violation(&self.limits) {
+                anyhow::bail!(violation);
+            }
+        }
+        self.evaluate(x)
     }
 }

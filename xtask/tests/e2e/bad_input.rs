@@ -95,6 +95,18 @@ fn bad_optimise_configs() {
         &optimise("c.toml"),
         &["c.toml", "line 2", "simulation.duration_s", "records 3 s", "Sperling window"],
     );
+    check(
+        "negative-limit",
+        &[("c.toml", "[constraints.max_static_deflection_m]\nguide = -0.01\n")],
+        &optimise("c.toml"),
+        &["c.toml", "line 2", "constraints.max_static_deflection_m.guide", "-0.01"],
+    );
+    check(
+        "baseline-infeasible",
+        &[("c.toml", "seed = 1\n[constraints.max_static_deflection_m]\ndriving = 0.01\n")],
+        &optimise("c.toml"),
+        &["c.toml", "line 3", "constraints.max_static_deflection_m.driving", "already deflects"],
+    );
     check("no-checkpoint", &[], &["optimise", "--resume", "nowhere"], &["--resume", "nowhere"]);
 }
 

@@ -216,3 +216,48 @@ fn stop_and_resume(k: u32) {
     let run = read_json(&dir.join("out/run.json"));
     assert_eq!(run["resumed_from"], "out");
 }
+
+/// Softening the running tyres is what the objective wants; a deflection limit just above the
+/// baseline's (19.8 mm for the default vehicle) must stop it there.
+const CONSTRAINED: &str = r#"
+seed = 4
+[simulation]
+duration_s = 7.0
+transient_s = 2.0
+[selection]
+method = "given"
+parameters = ["front.driving_wheel.kr", "rear.driving_wheel.kr"]
+[annealing]
+n_starts = 2
+probe_trials = 1
+trials_per_level = 4
+cooling_factor = 0.5
+final_temperature = { ratio = 0.1 }
+[constraints.max_static_deflection_m]
+driving = 0.021
+"#;
+
+#[test]
+fn a_deflection_limit_is_enforced_on_every_accepted_point() {
+    let dir = scratch("optimise-constrained");
+    std::fs::write(dir.join("c.toml"), CONSTRAINED).unwrap();
+    let args = ["optimise", "--config", "c.toml", "--out", "out", "--quiet"];
+    expect_success(&xtask(&dir, &args), "optimise with a constraint");
+    let result = read_json(&dir.join("out/result.json"));
+    let after = num(&result["static_deflection_after"]["driving_m"], "driving_m");
+    assert!(after <= 0.021, "the best point deflects {after} m, above the 0.021 m limit");
+    // Infeasible trials were made, recorded as invalid with the reason, and never the best.
+    let evaluations = read(&dir.join("out/evaluations.csv"));
+    let infeasible = evaluations.lines().filter(|l| l.contains("invalid: constraint")).count();
+    assert!(infeasible > 0, "no trial crossed the limit:\n{evaluations}");
+    let run = read_json(&dir.join("out/run.json"));
+    assert_eq!(num(&run["evaluations"]["divergent_filtered"], "filtered"), infeasible as f64);
+    // Without the limit the same search softens the tyres past it.
+    let free = CONSTRAINED.replace("[constraints.max_static_deflection_m]\ndriving = 0.021\n", "");
+    std::fs::write(dir.join("free.toml"), free).unwrap();
+    let args = ["optimise", "--config", "free.toml", "--out", "free", "--quiet"];
+    expect_success(&xtask(&dir, &args), "optimise without the constraint");
+    let free_after =
+        num(&read_json(&dir.join("free/result.json"))["static_deflection_after"]["driving_m"], "");
+    assert!(free_after > 0.021, "the unconstrained optimum deflects only {free_after} m");
+}
