@@ -43,7 +43,7 @@ use serde::Serialize;
 use crate::{
     output::{input_error, write_atomic, write_json},
     pipeline::{
-        input,
+        self, input,
         measurements::{self, Axis, Measurement, Point},
         progress::Progress,
         vehicle::{check_record_length, corrected, kmh_to_m_per_s, simulate_report},
@@ -418,12 +418,7 @@ pub(crate) fn run(args: CalibrateArgs) -> anyhow::Result<()> {
     }
     check_record_length(&base)
         .map_err(|message| input_error(format!("--duration-s: {message}")))?;
-    let n_threads = args
-        .threads
-        .map(NonZeroUsize::get)
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, NonZeroUsize::get));
-    let pool =
-        rayon::ThreadPoolBuilder::new().num_threads(n_threads).build().context("thread pool")?;
+    let (pool, n_threads) = pipeline::thread_pool(args.threads)?;
     if let Some(path) = &args.write_synthetic {
         return pool.install(|| write_synthetic(&args, path, &catalogue, &base));
     }

@@ -26,6 +26,7 @@ use serde::{Deserialize, Serialize};
 use crate::{
     output::{input_error, write_atomic, write_json},
     pipeline::{
+        self,
         checkpoint::{self, CheckpointWriter},
         config::{self, OptimiseConfig, PresetName},
         driver::{
@@ -198,14 +199,7 @@ pub(crate) fn run(args: OptimiseArgs) -> anyhow::Result<()> {
             |err| input_error(format!("--resume: parameter list in the checkpoint: {err}")),
         )?;
     let objective = Objective::new(config.objective.weights).context("objective weights")?;
-    let n_threads = args
-        .threads
-        .map(NonZeroUsize::get)
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, NonZeroUsize::get));
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(n_threads)
-        .build()
-        .context("building the thread pool")?;
+    let (pool, n_threads) = pipeline::thread_pool(args.threads)?;
     let settings = DriverSettings {
         parameters: &context.parameters,
         selection: &config.selection,
@@ -887,14 +881,7 @@ pub(crate) fn run_sensitivity(args: VehicleSensitivityArgs) -> anyhow::Result<()
         .collect::<Result<_, _>>()
         .context("invariant: catalogue names parse")?;
     let objective = Objective::new(config.objective.weights).context("objective weights")?;
-    let n_threads = args
-        .threads
-        .map(NonZeroUsize::get)
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, NonZeroUsize::get));
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(n_threads)
-        .build()
-        .context("building the thread pool")?;
+    let (pool, _) = pipeline::thread_pool(args.threads)?;
     let settings = DriverSettings {
         parameters: &context.parameters,
         selection: &config.selection,

@@ -152,8 +152,9 @@ pub(crate) struct ObjectiveConfig {
 }
 
 /// Upper limits on the largest static radial deflection of each wheel kind at equilibrium, m
-/// (None: no limit).
+/// (None: no limit). Also the file layout of `[constraints.max_static_deflection_m]`.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub(crate) struct DeflectionLimits {
     /// Driving (running) wheels.
     pub(crate) driving: Option<f64>,
@@ -166,7 +167,12 @@ pub(crate) struct DeflectionLimits {
 impl DeflectionLimits {
     /// Whether any limit is set.
     pub(crate) fn any(&self) -> bool {
-        self.driving.is_some() || self.guide.is_some() || self.stable.is_some()
+        self.by_kind().iter().any(|(_, limit)| limit.is_some())
+    }
+
+    /// The limits with their wheel kind's name (`driving`, `guide`, `stable`), in that order.
+    pub(crate) fn by_kind(&self) -> [(&'static str, Option<f64>); 3] {
+        [("driving", self.driving), ("guide", self.guide), ("stable", self.stable)]
     }
 }
 
@@ -287,15 +293,7 @@ struct OptimiseFile {
 #[serde(deny_unknown_fields)]
 struct ConstraintsFile {
     #[serde(default)]
-    max_static_deflection_m: DeflectionLimitsFile,
-}
-
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct DeflectionLimitsFile {
-    driving: Option<f64>,
-    guide: Option<f64>,
-    stable: Option<f64>,
+    max_static_deflection_m: DeflectionLimits,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -666,9 +664,7 @@ pub(crate) fn validate(
     }
 
     let limits = &config.constraints.max_static_deflection_m;
-    for (kind, limit) in
-        [("driving", limits.driving), ("guide", limits.guide), ("stable", limits.stable)]
-    {
+    for (kind, limit) in limits.by_kind() {
         if let Some(v) = limit
             && !positive_finite(v)
         {

@@ -15,5 +15,23 @@ pub(crate) mod progress;
 pub(crate) mod tables;
 pub(crate) mod vehicle;
 
+use std::num::NonZeroUsize;
+
+use anyhow::Context;
+
+/// A rayon pool of `threads` workers (None: one per available core), and its size.
+pub(crate) fn thread_pool(
+    threads: Option<NonZeroUsize>,
+) -> anyhow::Result<(rayon::ThreadPool, usize)> {
+    let n_threads = threads
+        .map(NonZeroUsize::get)
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, NonZeroUsize::get));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(n_threads)
+        .build()
+        .context("building the thread pool")?;
+    Ok((pool, n_threads))
+}
+
 #[cfg(test)]
 mod tests;

@@ -136,13 +136,10 @@ impl StaticDeflections {
         &self,
         limits: &DeflectionLimits,
     ) -> Option<(&'static str, f64, f64)> {
-        [
-            ("driving", self.driving_m, limits.driving),
-            ("guide", self.guide_m, limits.guide),
-            ("stable", self.stable_m, limits.stable),
-        ]
-        .into_iter()
-        .find_map(|(kind, value, limit)| limit.filter(|&l| value > l).map(|l| (kind, value, l)))
+        let values = [self.driving_m, self.guide_m, self.stable_m];
+        limits.by_kind().into_iter().zip(values).find_map(|((kind, limit), value)| {
+            limit.filter(|&l| value > l).map(|l| (kind, value, l))
+        })
     }
 
     /// [`StaticDeflections::first_violation`] in words naming the config field.
