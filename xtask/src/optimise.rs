@@ -31,9 +31,10 @@ use crate::{
         checkpoint::{self, CheckpointWriter},
         config::{self, OptimiseConfig, PresetArg},
         driver::{
-            self, DriverSettings, Finished, Outcome, ParameterSpec, SensitivitySummary, Start,
+            self, DriverSettings, Finished, OptimiserReport, Outcome, ParameterSpec,
+            SensitivitySummary, Start,
         },
-        evaluations::{Scores, Stage, pareto_front},
+        evaluations::{EvaluationRecord, Scores, Stage, pareto_front},
         input,
         progress::{DriverBars, Progress},
         tables,
@@ -64,8 +65,9 @@ pub(crate) struct OptimiseArgs {
     /// from the checkpoint. Output goes to DIR unless --out is given.
     #[arg(long, value_name = "DIR", conflicts_with_all = ["config", "preset", "seed"])]
     resume: Option<PathBuf>,
-    /// Stop (resumably) after this many temperature levels, e.g. to split a long run; 0 stops
-    /// after the baseline and the selection step, before any annealing.
+    /// Stop (resumably) after this many iterations (the efficient optimiser) or temperature
+    /// levels (MSSA), e.g. to split a long run; 0 stops after the baseline and the selection
+    /// step, before any optimiser evaluation.
     #[arg(long, value_name = "K")]
     stop_after_levels: Option<u32>,
     /// Output directory [default: out/optimise, or the --resume DIR].
@@ -259,14 +261,14 @@ pub(crate) fn run(args: OptimiseArgs) -> anyhow::Result<()> {
                     // Resuming into another directory: start its checkpoint with a copy.
                     let mut writer = CheckpointWriter::new(&checkpoint_dir, 0, 0);
                     writer.write_meta(&meta.context, &meta.selection, meta.sensitivity.as_ref())?;
-                    writer.write(&records, state.mssa.as_ref())?;
+                    writer.write(&records, state.optimiser.as_ref())?;
                     writer
                 };
                 let start = Start {
                     selection: meta.selection.clone(),
                     sensitivity: meta.sensitivity.clone(),
                     records,
-                    state: state.mssa,
+                    state: state.optimiser,
                 };
                 (start, writer)
             }
@@ -293,8 +295,12 @@ pub(crate) fn run(args: OptimiseArgs) -> anyhow::Result<()> {
     let finished = match outcome {
         Outcome::Stopped { levels } => {
             println!(
-                "optimise: stopped after {levels} temperature levels; continue with \
+                "optimise: stopped after {levels} {}; continue with \
                  `cargo xtask optimise --resume {}`",
+                match config.annealing.algorithm {
+                    config::AlgorithmChoice::Mssa => "temperature levels",
+                    config::AlgorithmChoice::Efficient => "iterations",
+                },
                 out.display()
             );
             return Ok(());
@@ -404,8 +410,10 @@ struct ResultFile {
     static_deflection_before: StaticDeflections,
     static_deflection_after: StaticDeflections,
     selection_method: config::SelectionMethod,
+    algorithm: config::AlgorithmChoice,
     stop_reason: monorail_anneal::StopReason,
-    best_chain: usize,
+    /// MSSA's chain that found the best (None for the efficient optimiser).
+    best_chain: Option<usize>,
     evaluations: usize,
     track_seeds: Vec<u64>,
 }
@@ -466,8 +474,12 @@ fn result_file(
         static_deflection_before: best.deflection_before,
         static_deflection_after: best.deflection_after,
         selection_method: context.config.selection.method,
-        stop_reason: finished.report.stop_reason,
-        best_chain: finished.report.best_chain,
+        algorithm: finished.report.algorithm(),
+        stop_reason: finished.report.stop_reason(),
+        best_chain: match &finished.report {
+            OptimiserReport::Mssa(r) => Some(r.best_chain),
+            OptimiserReport::Efficient(_) => None,
+        },
         evaluations: finished.records.len(),
         track_seeds: seeds.to_vec(),
     })
@@ -482,7 +494,7 @@ fn write_outputs(
 ) -> anyhow::Result<()> {
     let names: Vec<String> = context.parameters.iter().map(|p| p.name.clone()).collect();
     let selected: Vec<String> = finished.selection.iter().map(|&i| names[i].clone()).collect();
-    let history = &finished.report.history;
+    let report = &finished.report;
     write_json(&out.join("result.json"), &result_file(context, model, finished, best)?)?;
     let best_description = model.description_at(&best.x)?;
     let mut toml_text = String::from(
@@ -495,14 +507,14 @@ fn write_outputs(
     write_atomic(&out.join("best_vehicle.toml"), toml_text.as_bytes())?;
     write_atomic(
         &out.join("evaluations.csv"),
-        tables::evaluations_csv(&finished.records, history, &names, None).as_bytes(),
+        tables::evaluations_csv(&finished.records, Some(report), &names, None).as_bytes(),
     )?;
     let front = pareto_front(&finished.records);
     write_atomic(
         &out.join("pareto.csv"),
-        tables::evaluations_csv(&finished.records, history, &names, Some(&front)).as_bytes(),
+        tables::evaluations_csv(&finished.records, Some(report), &names, Some(&front)).as_bytes(),
     )?;
-    write_atomic(&out.join("history.csv"), tables::history_csv(history, &selected).as_bytes())?;
+    write_atomic(&out.join("history.csv"), tables::history_csv(report, &selected).as_bytes())?;
     if let Some(summary) = &finished.sensitivity {
         write_sensitivity(&out.join("sensitivity"), summary)?;
     }
@@ -555,56 +567,11 @@ fn write_plots(
     best: &BestRun,
     selected: &[String],
 ) -> anyhow::Result<()> {
-    let history = &finished.report.history;
-    let n_chains = history.first().map_or(0, |l| l.chains.len());
-    let per_chain = |value: &dyn Fn(&monorail_anneal::ChainLevelRecord) -> f64| {
-        (0..n_chains)
-            .map(|c| {
-                history
-                    .iter()
-                    .map(|l| (1.0 / l.temperature, value(&l.chains[c])))
-                    .filter(|(_, v)| v.is_finite())
-                    .collect::<Vec<_>>()
-            })
-            .collect::<Vec<_>>()
-    };
-    let current = per_chain(&|c| c.current_value);
-    let best_per_chain = per_chain(&|c| c.best_value);
-    let path = per_chain(&|c| c.current_x.first().copied().unwrap_or(f64::NAN));
-    let chart = |title: &str, y_label: &str, data: &[Vec<(f64, f64)>], file: &str| {
-        LineChart {
-            title,
-            x_label: "inverse temperature 1/T (1/ob, log scale)",
-            y_label,
-            log_x: true,
-            log_y: false,
-            series: data
-                .iter()
-                .enumerate()
-                .map(|(c, points)| Series { name: format!("start {}", c + 1), points })
-                .collect(),
+    match &finished.report {
+        OptimiserReport::Mssa(report) => write_mssa_plots(out, &report.history, selected)?,
+        OptimiserReport::Efficient(_) => {
+            write_convergence_plot(out, &finished.records)?;
         }
-        .write_svg(&out.join(file))
-    };
-    chart(
-        "Objective of each start vs inverse temperature (Fig. 14a)",
-        "current ob (dimensionless)",
-        &current,
-        "objective_vs_inverse_temperature.svg",
-    )?;
-    chart(
-        "Best objective of each start vs inverse temperature (Fig. 15a)",
-        "best ob so far (dimensionless)",
-        &best_per_chain,
-        "best_vs_inverse_temperature.svg",
-    )?;
-    if let Some(first) = selected.first() {
-        chart(
-            &format!("Optimisation path of {first} vs inverse temperature (Fig. 14b)"),
-            &format!("current x of {first} (log10 of k/k0)"),
-            &path,
-            "path_vs_inverse_temperature.svg",
-        )?;
     }
     let before = &model.baselines()[0];
     let after = &best.reports[0];
@@ -685,6 +652,97 @@ fn write_plots(
     Ok(())
 }
 
+/// The per-chain annealing plots of the paper's Figs. 14–15 (MSSA only).
+fn write_mssa_plots(
+    out: &Path,
+    history: &[monorail_anneal::LevelRecord],
+    selected: &[String],
+) -> anyhow::Result<()> {
+    let n_chains = history.first().map_or(0, |l| l.chains.len());
+    let per_chain = |value: &dyn Fn(&monorail_anneal::ChainLevelRecord) -> f64| {
+        (0..n_chains)
+            .map(|c| {
+                history
+                    .iter()
+                    .map(|l| (1.0 / l.temperature, value(&l.chains[c])))
+                    .filter(|(_, v)| v.is_finite())
+                    .collect::<Vec<_>>()
+            })
+            .collect::<Vec<_>>()
+    };
+    let current = per_chain(&|c| c.current_value);
+    let best_per_chain = per_chain(&|c| c.best_value);
+    let path = per_chain(&|c| c.current_x.first().copied().unwrap_or(f64::NAN));
+    let chart = |title: &str, y_label: &str, data: &[Vec<(f64, f64)>], file: &str| {
+        LineChart {
+            title,
+            x_label: "inverse temperature 1/T (1/ob, log scale)",
+            y_label,
+            log_x: true,
+            log_y: false,
+            series: data
+                .iter()
+                .enumerate()
+                .map(|(c, points)| Series { name: format!("start {}", c + 1), points })
+                .collect(),
+        }
+        .write_svg(&out.join(file))
+    };
+    chart(
+        "Objective of each start vs inverse temperature (Fig. 14a)",
+        "current ob (dimensionless)",
+        &current,
+        "objective_vs_inverse_temperature.svg",
+    )?;
+    chart(
+        "Best objective of each start vs inverse temperature (Fig. 15a)",
+        "best ob so far (dimensionless)",
+        &best_per_chain,
+        "best_vs_inverse_temperature.svg",
+    )?;
+    if let Some(first) = selected.first() {
+        chart(
+            &format!("Optimisation path of {first} vs inverse temperature (Fig. 14b)"),
+            &format!("current x of {first} (log10 of k/k0)"),
+            &path,
+            "path_vs_inverse_temperature.svg",
+        )?;
+    }
+    Ok(())
+}
+
+/// Best ob so far and each evaluation's ob against the evaluation count, over the optimiser's
+/// evaluations (the efficient optimiser has no chains or temperature levels to plot against).
+fn write_convergence_plot(out: &Path, records: &[EvaluationRecord]) -> anyhow::Result<()> {
+    let mut best = f64::INFINITY;
+    let (mut each, mut best_so_far) = (Vec::new(), Vec::new());
+    let baseline = records.iter().find(|r| r.stage == Stage::Baseline).and_then(|r| r.scores);
+    if let Some(b) = baseline {
+        best = b.ob;
+    }
+    for (n, record) in records.iter().filter(|r| r.stage == Stage::Annealing).enumerate() {
+        if let Some(scores) = record.scores {
+            each.push(((n + 1) as f64, scores.ob));
+            best = best.min(scores.ob);
+        }
+        if best.is_finite() {
+            best_so_far.push(((n + 1) as f64, best));
+        }
+    }
+    LineChart {
+        title: "Objective against optimiser evaluations",
+        x_label: "optimiser evaluations",
+        y_label: "ob (dimensionless)",
+        log_x: false,
+        log_y: false,
+        series: vec![
+            Series { name: "each valid evaluation".to_owned(), points: &each },
+            Series { name: "best so far (with the baseline)".to_owned(), points: &best_so_far },
+        ],
+    }
+    .write_svg(&out.join("convergence.svg"))
+}
+
 /// `run.json`.
 #[derive(Debug, Serialize)]
 struct RunFile<'a> {
@@ -717,7 +775,9 @@ struct EvaluationCounts {
 
 #[derive(Debug, Serialize)]
 struct AnnealingSummary {
+    algorithm: config::AlgorithmChoice,
     stop_reason: monorail_anneal::StopReason,
+    /// Temperature levels (MSSA) or iterations (efficient).
     levels: usize,
     batches: u64,
     initial_temperature: Option<f64>,
@@ -760,13 +820,20 @@ fn write_run_json(
         },
         divergent_examples: invalid.iter().take(10).map(|s| (*s).clone()).collect(),
         annealing: AnnealingSummary {
-            stop_reason: report.stop_reason,
-            levels: report.history.len(),
-            batches: report.stats.n_batches,
-            initial_temperature: report.initial_temperature,
-            final_temperature: report.final_temperature,
-            failed: report.stats.n_failed,
-            non_finite: report.stats.n_non_finite,
+            algorithm: report.algorithm(),
+            stop_reason: report.stop_reason(),
+            levels: report.n_steps(),
+            batches: report.stats().n_batches,
+            initial_temperature: match report {
+                OptimiserReport::Mssa(r) => r.initial_temperature,
+                OptimiserReport::Efficient(r) => r.history.first().map(|it| it.temperature),
+            },
+            final_temperature: match report {
+                OptimiserReport::Mssa(r) => r.final_temperature,
+                OptimiserReport::Efficient(r) => r.history.last().map(|it| it.temperature),
+            },
+            failed: report.stats().n_failed,
+            non_finite: report.stats().n_non_finite,
         },
         selected_parameters: finished
             .selection
@@ -926,7 +993,7 @@ pub(crate) fn run_sensitivity(args: VehicleSensitivityArgs) -> anyhow::Result<()
     let names: Vec<String> = context.parameters.iter().map(|p| p.name.clone()).collect();
     write_atomic(
         &out.join("evaluations.csv"),
-        tables::evaluations_csv(&records, &[], &names, None).as_bytes(),
+        tables::evaluations_csv(&records, None, &names, None).as_bytes(),
     )?;
     let selected_names: Vec<&str> = selected.iter().map(|&i| names[i].as_str()).collect();
     write_atomic(

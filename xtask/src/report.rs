@@ -468,22 +468,30 @@ fn optimise(dir: &Path, page: &mut Page) -> anyhow::Result<()> {
 
     page.section("convergence", "Convergence");
     let levels = read_csv_opt(dir, "history.csv")?.map_or(0, |c| c.rows.len());
-    page.para(&format!("{levels} temperature levels recorded in history.csv."));
-    if levels == 0 {
-        page.warnings.push(
-            "No temperature level completed (history.csv is empty): the budget ran out during \
-             the starts and probes, so the convergence plots show no annealing."
-                .to_owned(),
-        );
+    if run["annealing"]["algorithm"].as_str() == Some("efficient") {
+        page.para(&format!(
+            "The efficient optimiser (generalised simulated annealing with restarts and a local \
+             search): {levels} iterations recorded in history.csv."
+        ));
+        page.plots(dir, &["convergence.svg"])?;
+    } else {
+        page.para(&format!("{levels} temperature levels recorded in history.csv."));
+        if levels == 0 {
+            page.warnings.push(
+                "No temperature level completed (history.csv is empty): the budget ran out \
+                 during the starts and probes, so the convergence plots show no annealing."
+                    .to_owned(),
+            );
+        }
+        page.plots(
+            dir,
+            &[
+                "objective_vs_inverse_temperature.svg",
+                "best_vs_inverse_temperature.svg",
+                "path_vs_inverse_temperature.svg",
+            ],
+        )?;
     }
-    page.plots(
-        dir,
-        &[
-            "objective_vs_inverse_temperature.svg",
-            "best_vs_inverse_temperature.svg",
-            "path_vs_inverse_temperature.svg",
-        ],
-    )?;
     page.end();
 
     page.section("per-wheel", "Per-wheel and per-component results");
@@ -586,7 +594,13 @@ fn provenance(run: &Value, result: &Value, page: &mut Page) {
         ));
     }
     let stop = text_of(&run["annealing"]["stop_reason"]);
-    if stop != "FinalTemperature" {
+    // The efficient optimiser is sized by its budget: running it out is its normal end.
+    let normal_end = if run["annealing"]["algorithm"].as_str() == Some("efficient") {
+        "EvaluationBudget"
+    } else {
+        "FinalTemperature"
+    };
+    if stop != normal_end {
         let why = match stop.as_str() {
             "EvaluationBudget" => "the evaluation budget (annealing.max_evaluations) ran out",
             "Stagnation" => "the best ob stopped improving",
@@ -594,8 +608,8 @@ fn provenance(run: &Value, result: &Value, page: &mut Page) {
             _ => stop.as_str(),
         };
         page.warnings.push(format!(
-            "The annealing stopped because {why}, not at its final temperature: the result may \
-             not be converged; a larger budget may find a better vehicle."
+            "The optimiser stopped because {why}, not at its normal end: the result may not be \
+             converged; a larger budget may find a better vehicle."
         ));
     }
     if f(result, "ob") >= 1.0 {

@@ -20,9 +20,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut study = config::preset(PresetName::Quick);
     study.selection.method = SelectionMethod::Given;
     study.selection.parameters = names.iter().map(|n| n.to_string()).collect();
-    study.annealing.n_starts = 2;
-    study.annealing.trials_per_level = 4;
-    study.annealing.max_evaluations = 40; // a tiny budget: 40 vehicle runs
+    // The default optimiser (the efficient one) on a tiny budget: 40 vehicle runs, two at a
+    // time.
+    study.annealing.batch_size = 2;
+    study.annealing.max_evaluations = 40;
 
     let mut vehicle = VehicleDescription::safege_default();
     vehicle.run.duration_s = 7.0; // one 5 s Sperling window after the 2 s transient
@@ -49,7 +50,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         return Err("the run stopped early".into());
     };
     let best = &finished.records[finished.best_record];
-    println!("{} evaluations, best ob = {:.4}", finished.records.len(), finished.report.best_value);
+    println!(
+        "{} evaluations, best ob = {:.4}",
+        finished.records.len(),
+        finished.report.best_value()
+    );
     for (name, x) in names.iter().zip(&best.x) {
         println!("  {name:<24} x = {x:+.3} (k = {:.3}·k0)", 10f64.powf(*x));
     }

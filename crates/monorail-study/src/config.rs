@@ -102,6 +102,29 @@ pub enum FinalTemperatureSpec {
     Ratio(f64),
 }
 
+/// The optimiser of `[annealing]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AlgorithmChoice {
+    /// The evaluation-efficient optimiser (generalised simulated annealing with restarts and a
+    /// bounded local search, `monorail_anneal::minimise_efficient`), sized by
+    /// `max_evaluations`; of the other `[annealing]` fields it uses only `batch_size` and the
+    /// stagnation rule.
+    Efficient,
+    /// Multi-start parallel simulated annealing as the paper describes it (Eqs. 51–72).
+    Mssa,
+}
+
+impl AlgorithmChoice {
+    /// The name used in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            AlgorithmChoice::Efficient => "efficient",
+            AlgorithmChoice::Mssa => "mssa",
+        }
+    }
+}
+
 /// Start design of Eq. (53).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -229,9 +252,13 @@ pub struct SelectionConfig {
     pub bounds: BTreeMap<String, [f64; 2]>,
 }
 
-/// `[annealing]`: the MSSA schedule (Eqs. 51–72).
+/// `[annealing]`: the optimiser and its schedule (MSSA: Eqs. 51–72).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AnnealingConfig {
+    /// Which optimiser runs.
+    pub algorithm: AlgorithmChoice,
+    /// Points the efficient optimiser proposes per batch (≥ 1; MSSA proposes one per chain).
+    pub batch_size: usize,
     /// Number of chains n.
     pub n_starts: usize,
     /// Start design.
@@ -359,6 +386,8 @@ struct SelectionFile {
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct AnnealingFile {
+    algorithm: Option<AlgorithmChoice>,
+    batch_size: Option<usize>,
     n_starts: Option<usize>,
     start_design: Option<StartChoice>,
     initial_temperature: Option<InitialTemperatureSpec>,
@@ -431,6 +460,8 @@ fn merge(base: OptimiseConfig, file: OptimiseFile, base_dir: &Path) -> OptimiseC
             bounds: sel.bounds.unwrap_or(b.selection.bounds),
         },
         annealing: AnnealingConfig {
+            algorithm: a.algorithm.unwrap_or(b.annealing.algorithm),
+            batch_size: a.batch_size.unwrap_or(b.annealing.batch_size),
             n_starts: a.n_starts.unwrap_or(b.annealing.n_starts),
             start_design: a.start_design.unwrap_or(b.annealing.start_design),
             initial_temperature: a.initial_temperature.unwrap_or(b.annealing.initial_temperature),
@@ -488,6 +519,8 @@ fn skeleton(preset: PresetName) -> OptimiseConfig {
             bounds: BTreeMap::new(),
         },
         annealing: AnnealingConfig {
+            algorithm: AlgorithmChoice::Mssa,
+            batch_size: 1,
             n_starts: 0,
             start_design: StartChoice::Uniform,
             initial_temperature: InitialTemperatureSpec::Auto,
@@ -532,6 +565,7 @@ pub fn preset(name: PresetName) -> OptimiseConfig {
                 ..quick.selection
             },
             annealing: AnnealingConfig {
+                algorithm: AlgorithmChoice::Mssa,
                 n_starts: 5,
                 start_design: StartChoice::Uniform,
                 initial_temperature: InitialTemperatureSpec::Fixed(100.0),
@@ -669,6 +703,33 @@ pub fn validate(
     }
 
     let a = &config.annealing;
+    if a.batch_size == 0 {
+        return err("annealing.batch_size", "must be at least 1".into());
+    }
+    if a.algorithm == AlgorithmChoice::Efficient {
+        if a.max_evaluations == 0 {
+            return err(
+                "annealing.max_evaluations",
+                "the efficient optimiser needs an evaluation budget (> 0)".into(),
+            );
+        }
+        if !(a.stagnation_rel_tolerance.is_finite() && a.stagnation_rel_tolerance >= 0.0) {
+            return err(
+                "annealing.stagnation_rel_tolerance",
+                format!("must be non-negative, got {}", a.stagnation_rel_tolerance),
+            );
+        }
+        // The optimiser's own checks (e.g. a budget below its start batch) for any dimension
+        // up to the catalogue's size.
+        let dim = match config.selection.method {
+            SelectionMethod::Given => config.selection.parameters.len(),
+            SelectionMethod::Sobol => config.selection.top_k,
+        };
+        if let Err(e) = a.to_efficient(dim.max(1), config.seed).validate() {
+            return err("annealing", e.to_string());
+        }
+        return Ok(());
+    }
     if a.n_starts == 0 {
         return err("annealing.n_starts", "must be at least 1".into());
     }
@@ -767,6 +828,21 @@ pub fn parse_param(name: &str, catalogue: &ParameterCatalogue) -> Result<ParamId
 }
 
 impl AnnealingConfig {
+    /// The options as the efficient optimiser's configuration for `dim` parameters
+    /// ([`anneal::EfficientConfig::for_budget`] with `max_evaluations`, `batch_size` and the
+    /// stagnation rule; validated by [`validate`]).
+    pub fn to_efficient(&self, dim: usize, seed: u64) -> anneal::EfficientConfig {
+        let mut c = anneal::EfficientConfig::for_budget(dim, seed, self.max_evaluations)
+            .with_batch_size(self.batch_size);
+        c.stagnation = (self.stagnation_levels > 0).then_some(anneal::Stagnation {
+            levels: self.stagnation_levels,
+            abs_tolerance: 0.0,
+            rel_tolerance: self.stagnation_rel_tolerance,
+        });
+        c.parallelism = anneal::Parallelism::CurrentPool;
+        c
+    }
+
     /// The annealing options as the optimiser's configuration (validated by [`validate`]).
     pub fn to_mssa(&self, dim: usize, seed: u64) -> anneal::MssaConfig {
         let mut c = anneal::MssaConfig::default_preset(dim, seed);
@@ -823,6 +899,9 @@ impl AnnealingConfig {
     /// Evaluations the schedule asks for (starts, probes, all levels), capped by the budget: the
     /// length of the progress bar. Stagnation may stop earlier.
     pub fn planned_evaluations(&self) -> u64 {
+        if self.algorithm == AlgorithmChoice::Efficient {
+            return self.max_evaluations;
+        }
         let n = self.n_starts as u64;
         let probes = match self.initial_temperature {
             InitialTemperatureSpec::Auto => u64::from(self.probe_trials),

@@ -1,7 +1,8 @@
 //! The optimise driver, generic over the model: optional Sobol step over the whole parameter
-//! list with top-k selection (or a given selection) → MSSA over the selected correction
-//! exponents with the model's objective, every evaluation kept, checkpoints after each
-//! temperature level, and resume.
+//! list with top-k selection (or a given selection) → the optimiser (the efficient one or
+//! MSSA, `[annealing] algorithm`) over the selected correction exponents with the model's
+//! objective, every evaluation kept, checkpoints after each temperature level (MSSA) or
+//! iteration (efficient), and resume.
 //!
 //! The model maps a full correction vector x (one exponent per parameter, 0 = the baseline
 //! value) to [`Scores`]; the baseline runs happen when the model is built. The driver knows
@@ -24,7 +25,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::{
-    config::{AnnealingConfig, SelectionConfig, SelectionMethod},
+    config::{AlgorithmChoice, AnnealingConfig, SelectionConfig, SelectionMethod},
     error::StudyError,
     evaluations::{EvaluationRecord, Scores, Stage},
 };
@@ -53,15 +54,124 @@ pub trait Progress: Sync {
 /// The progress receiver that ignores everything.
 impl Progress for () {}
 
-/// Stores a checkpoint of the annealing: every record so far and the optimiser's state, after
-/// each temperature level. Resuming from the last one gives the uninterrupted run's result.
+/// The complete state of either optimiser, as a checkpoint stores it.
+// One value per run, moved a handful of times: boxing the larger variant would buy nothing.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "algorithm", content = "state", rename_all = "snake_case")]
+pub enum OptimiserState {
+    /// The efficient optimiser's state.
+    Efficient(anneal::EfficientState),
+    /// MSSA's state.
+    Mssa(anneal::MssaState),
+}
+
+impl OptimiserState {
+    /// Which optimiser the state belongs to.
+    pub fn algorithm(&self) -> AlgorithmChoice {
+        match self {
+            OptimiserState::Efficient(_) => AlgorithmChoice::Efficient,
+            OptimiserState::Mssa(_) => AlgorithmChoice::Mssa,
+        }
+    }
+}
+
+/// The report of either optimiser.
+#[derive(Debug, Clone, PartialEq)]
+pub enum OptimiserReport {
+    /// The efficient optimiser's report (history per iteration).
+    Efficient(anneal::EfficientReport),
+    /// MSSA's report (history per temperature level and chain).
+    Mssa(anneal::MssaReport),
+}
+
+impl OptimiserReport {
+    /// Which optimiser ran.
+    pub fn algorithm(&self) -> AlgorithmChoice {
+        match self {
+            OptimiserReport::Efficient(_) => AlgorithmChoice::Efficient,
+            OptimiserReport::Mssa(_) => AlgorithmChoice::Mssa,
+        }
+    }
+
+    /// The best valid objective value.
+    pub fn best_value(&self) -> f64 {
+        match self {
+            OptimiserReport::Efficient(r) => r.best_value,
+            OptimiserReport::Mssa(r) => r.best_value,
+        }
+    }
+
+    /// The best point, in the selected coordinates.
+    pub fn best_x(&self) -> &[f64] {
+        match self {
+            OptimiserReport::Efficient(r) => &r.best_x,
+            OptimiserReport::Mssa(r) => &r.best_x,
+        }
+    }
+
+    /// Why the run stopped.
+    pub fn stop_reason(&self) -> anneal::StopReason {
+        match self {
+            OptimiserReport::Efficient(r) => r.stop_reason,
+            OptimiserReport::Mssa(r) => r.stop_reason,
+        }
+    }
+
+    /// Work counters.
+    pub fn stats(&self) -> anneal::EvaluationStats {
+        match self {
+            OptimiserReport::Efficient(r) => r.stats,
+            OptimiserReport::Mssa(r) => r.stats,
+        }
+    }
+
+    /// Temperature levels (MSSA) or iterations (efficient) recorded.
+    pub fn n_steps(&self) -> usize {
+        match self {
+            OptimiserReport::Efficient(r) => r.history.len(),
+            OptimiserReport::Mssa(r) => r.history.len(),
+        }
+    }
+
+    /// The step (level or iteration) of each optimiser evaluation, in order (None for the
+    /// start and probe batches of MSSA, which belong to no level): `n` evaluations.
+    pub fn step_of_evaluations(&self, n: usize) -> Vec<Option<u32>> {
+        // Each step covers the evaluations [start, end), end the cumulative count at its end.
+        let spans: Vec<(u64, u64, u32)> = match self {
+            OptimiserReport::Mssa(r) => r
+                .history
+                .iter()
+                .map(|level| {
+                    let per_chain = level.chains.first().map_or(0, |c| u64::from(c.n_trials));
+                    let trials = per_chain * level.chains.len() as u64;
+                    (level.n_evaluations - trials, level.n_evaluations, level.level_idx)
+                })
+                .collect(),
+            OptimiserReport::Efficient(r) => {
+                let mut start = 0;
+                r.history
+                    .iter()
+                    .map(|it| {
+                        let span = (start, it.n_evaluations, it.iteration_idx as u32);
+                        start = it.n_evaluations;
+                        span
+                    })
+                    .collect()
+            }
+        };
+        (0..n as u64)
+            .map(|i| spans.iter().find(|(a, b, _)| (*a..*b).contains(&i)).map(|s| s.2))
+            .collect()
+    }
+}
+
+/// Stores a checkpoint of the optimisation: every record so far and the optimiser's state,
+/// after each temperature level (MSSA) or iteration (efficient). Resuming from the last one
+/// gives the uninterrupted run's result.
 pub trait CheckpointSink {
     /// Saves `records` (all of them, in order) with `state`; an error stops the run.
-    fn save(
-        &mut self,
-        records: &[EvaluationRecord],
-        state: &anneal::MssaState,
-    ) -> Result<(), String>;
+    fn save(&mut self, records: &[EvaluationRecord], state: &OptimiserState) -> Result<(), String>;
 }
 
 /// A model the driver optimises: full correction vector in, scores out.
@@ -142,7 +252,7 @@ pub struct DriverSettings<'a> {
     pub annealing: &'a AnnealingConfig,
     /// Master seed.
     pub seed: u64,
-    /// Stop (resumably) after this many temperature levels.
+    /// Stop (resumably) after this many temperature levels (MSSA) or iterations (efficient).
     pub stop_after_levels: Option<u32>,
     /// Progress receiver.
     pub progress: &'a dyn Progress,
@@ -155,8 +265,8 @@ pub struct Finished {
     pub selection: Vec<usize>,
     /// The Sobol step, if it ran.
     pub sensitivity: Option<SensitivitySummary>,
-    /// The annealing report (best point in the selected coordinates, history per level).
-    pub report: anneal::MssaReport,
+    /// The optimiser's report (best point in the selected coordinates, its history).
+    pub report: OptimiserReport,
     /// Every evaluation, in order.
     pub records: Vec<EvaluationRecord>,
     /// Index in `records` of the best evaluation: the optimiser's best, or the baseline if
@@ -185,7 +295,7 @@ pub struct Start {
     /// Records so far (the Sobol step's, and the annealing's up to the checkpoint).
     pub records: Vec<EvaluationRecord>,
     /// The optimiser state at the checkpoint (None: start the annealing afresh).
-    pub state: Option<anneal::MssaState>,
+    pub state: Option<OptimiserState>,
 }
 
 /// Evaluates rows of full x in parallel (current pool), in order, telling `progress` of each
@@ -501,16 +611,45 @@ impl anneal::Observer<String> for DriverObserver<'_, '_> {
     }
 
     fn on_checkpoint(&mut self, state: &anneal::MssaState) -> ControlFlow<()> {
+        let at_level_end = state.trial_idx() == 0;
+        self.save(OptimiserState::Mssa(state.clone()), state.level_idx(), at_level_end)
+    }
+
+    fn on_iteration(&mut self, record: &anneal::IterationRecord) -> ControlFlow<()> {
+        tracing::info!(
+            "iteration {:>3} (restart {}): T = {:.3e}, best ob = {:.5}, {} accepted, {} \
+             local-search evaluations, {} evaluations",
+            record.iteration_idx,
+            record.restart_idx,
+            record.temperature,
+            record.best_value,
+            record.n_accepted,
+            record.n_local_search_evaluations,
+            record.n_evaluations
+        );
+        ControlFlow::Continue(())
+    }
+
+    fn on_efficient_checkpoint(&mut self, state: &anneal::EfficientState) -> ControlFlow<()> {
+        // Offered once per iteration, at its end (no mid-iteration checkpoints are asked for).
+        let iterations = u32::try_from(state.iteration_idx()).unwrap_or(u32::MAX);
+        self.save(OptimiserState::Efficient(state.clone()), iterations, true)
+    }
+}
+
+impl DriverObserver<'_, '_> {
+    /// Hands `state` to the sink, and stops (resumably) once `steps` levels or iterations are
+    /// complete at a step boundary.
+    fn save(&mut self, state: OptimiserState, steps: u32, at_boundary: bool) -> ControlFlow<()> {
         if let Some(writer) = self.checkpoint.as_deref_mut() {
             let log = self.log.lock().expect("invariant: no evaluation panicked");
-            if let Err(err) = writer.save(&log, state) {
+            if let Err(err) = writer.save(&log, &state) {
                 self.failure = Some(StudyError::Checkpoint(err));
                 return ControlFlow::Break(());
             }
         }
-        let levels = state.level_idx();
-        if self.stop_after_levels.is_some_and(|k| levels >= k) && state.trial_idx() == 0 {
-            self.stopped_at = Some(levels);
+        if self.stop_after_levels.is_some_and(|k| steps >= k) && at_boundary {
+            self.stopped_at = Some(steps);
             return ControlFlow::Break(());
         }
         ControlFlow::Continue(())
@@ -533,7 +672,16 @@ pub fn anneal_stage<M: ScoredModel>(
     let lower: Vec<f64> = selection.iter().map(|&i| params[i].x_min).collect();
     let upper: Vec<f64> = selection.iter().map(|&i| params[i].x_max).collect();
     let bounds = anneal::Bounds::new(lower, upper)?;
-    let config = settings.annealing.to_mssa(selection.len(), settings.seed);
+    let algorithm = settings.annealing.algorithm;
+    if let Some(state) = &state
+        && state.algorithm() != algorithm
+    {
+        return Err(StudyError::Inconsistent(format!(
+            "the checkpoint holds a `{}` run but the configuration asks for `{}`",
+            state.algorithm().name(),
+            algorithm.name()
+        )));
+    }
     let planned = settings.annealing.planned_evaluations();
     let n_before = records.iter().filter(|r| r.stage == Stage::Annealing).count() as u64;
     settings.progress.begin(Stage::Annealing, planned.max(n_before), n_before);
@@ -556,15 +704,36 @@ pub fn anneal_stage<M: ScoredModel>(
         stopped_at: None,
         n_invalid: 0,
     };
-    tracing::info!(
-        "annealing: {} parameters, {} chains, up to {planned} evaluations{}",
-        selection.len(),
-        config.n_starts,
-        if n_records_before > 0 && state.is_some() { " (resumed)" } else { "" }
-    );
-    let result = match state {
-        Some(state) => anneal::resume(&problem, state, &mut observer),
-        None => anneal::minimise(&problem, &config, &mut observer),
+    let resumed = if n_records_before > 0 && state.is_some() { " (resumed)" } else { "" };
+    let result = match algorithm {
+        AlgorithmChoice::Mssa => {
+            let config = settings.annealing.to_mssa(selection.len(), settings.seed);
+            tracing::info!(
+                "annealing (MSSA): {} parameters, {} chains, up to {planned} evaluations{resumed}",
+                selection.len(),
+                config.n_starts,
+            );
+            match state {
+                Some(OptimiserState::Mssa(state)) => anneal::resume(&problem, state, &mut observer),
+                _ => anneal::minimise(&problem, &config, &mut observer),
+            }
+            .map(OptimiserReport::Mssa)
+        }
+        AlgorithmChoice::Efficient => {
+            let config = settings.annealing.to_efficient(selection.len(), settings.seed);
+            tracing::info!(
+                "optimiser (efficient): {} parameters, batches of {}, {planned} evaluations{resumed}",
+                selection.len(),
+                config.batch_size,
+            );
+            match state {
+                Some(OptimiserState::Efficient(state)) => {
+                    anneal::resume_efficient(&problem, state, &mut observer)
+                }
+                _ => anneal::minimise_efficient(&problem, &config, &mut observer),
+            }
+            .map(OptimiserReport::Efficient)
+        }
     };
     let failure = observer.failure.take();
     let stopped_at = observer.stopped_at;
@@ -574,14 +743,18 @@ pub fn anneal_stage<M: ScoredModel>(
     }
     let report = result?;
     if let Some(levels) = stopped_at {
-        settings.progress.end(Stage::Annealing, false, &format!("stopped after {levels} levels"));
+        let unit = match algorithm {
+            AlgorithmChoice::Mssa => "levels",
+            AlgorithmChoice::Efficient => "iterations",
+        };
+        settings.progress.end(Stage::Annealing, false, &format!("stopped after {levels} {unit}"));
         return Ok(Outcome::Stopped { levels });
     }
-    settings.progress.end(Stage::Annealing, true, &format!("best ob {:.4}", report.best_value));
+    settings.progress.end(Stage::Annealing, true, &format!("best ob {:.4}", report.best_value()));
     let records = problem.into_model().log.into_inner().map_err(poisoned)?;
     let best_full = {
         let mut full = vec![0.0; params.len()];
-        for (&idx, &value) in selection.iter().zip(&report.best_x) {
+        for (&idx, &value) in selection.iter().zip(report.best_x()) {
             full[idx] = value;
         }
         full
@@ -591,7 +764,7 @@ pub fn anneal_stage<M: ScoredModel>(
         .position(|r| {
             r.stage == Stage::Annealing
                 && r.x == best_full
-                && r.scores.is_some_and(|s| s.ob == report.best_value)
+                && r.scores.is_some_and(|s| s.ob == report.best_value())
         })
         .ok_or_else(|| {
             StudyError::Inconsistent(
@@ -600,7 +773,7 @@ pub fn anneal_stage<M: ScoredModel>(
         })?;
     // The baseline stays the answer when nothing better was found.
     let best_record = match records.iter().position(|r| r.stage == Stage::Baseline) {
-        Some(b) if records[b].scores.is_some_and(|s| s.ob < report.best_value) => b,
+        Some(b) if records[b].scores.is_some_and(|s| s.ob < report.best_value()) => b,
         _ => best_record,
     };
     Ok(Outcome::Finished(Box::new(Finished {

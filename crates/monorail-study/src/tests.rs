@@ -6,8 +6,11 @@
 use monorail_vehicle::ParameterCatalogue;
 
 use crate::{
-    config::{self, PresetName, SelectionMethod},
-    driver::{self, CheckpointSink, DriverSettings, Outcome, ParameterSpec, ScoredModel, Start},
+    config::{self, AlgorithmChoice, PresetName, SelectionMethod},
+    driver::{
+        self, CheckpointSink, DriverSettings, OptimiserState, Outcome, ParameterSpec, ScoredModel,
+        Start,
+    },
     evaluations::{EvaluationRecord, Scores, Stage, pareto_front},
 };
 
@@ -23,8 +26,12 @@ fn both_presets_are_valid_and_the_quick_one_is_the_fixture() {
     assert_eq!(quick.selection.top_k, 14);
     // The given list (used with method = "given") is the paper's 14.
     assert_eq!(quick.selection.parameters, config::PAPER_SELECTION.map(String::from).to_vec());
+    // The default optimiser is the efficient one, on the budget of the MSSA schedule it
+    // replaced (4 × (1 + 5 + 20 × 40) = 3224).
+    assert_eq!(quick.annealing.algorithm, AlgorithmChoice::Efficient);
     assert_eq!(quick.annealing.planned_evaluations(), 3224);
     let paper = config::preset(PresetName::Paper);
+    assert_eq!(paper.annealing.algorithm, AlgorithmChoice::Mssa);
     // docs/method.md §6.8: T_i = 100, T_e = 0.01, C_l = 0.9, L_k = 100, n = 5.
     let mssa = paper.annealing.to_mssa(14, 0);
     assert_eq!(mssa.n_starts, 5);
@@ -111,8 +118,10 @@ fn parameters(n: usize) -> Vec<ParameterSpec> {
     (0..n).map(|i| ParameterSpec { name: format!("p{i}"), x_min: -0.5, x_max: 0.5 }).collect()
 }
 
-fn small_config(method: SelectionMethod) -> config::OptimiseConfig {
+fn small_config(method: SelectionMethod, algorithm: AlgorithmChoice) -> config::OptimiseConfig {
     let mut c = config::preset(PresetName::Quick);
+    c.annealing.algorithm = algorithm;
+    c.annealing.batch_size = 4;
     c.selection.method = method;
     c.selection.parameters = vec!["p0".into(), "p2".into(), "p3".into()];
     c.selection.samples = 16;
@@ -127,7 +136,7 @@ fn small_config(method: SelectionMethod) -> config::OptimiseConfig {
 }
 
 /// A saved checkpoint: the records and the optimiser state.
-type Saved = (Vec<EvaluationRecord>, monorail_anneal::MssaState);
+type Saved = (Vec<EvaluationRecord>, OptimiserState);
 
 /// Checkpoints kept in memory: the last records and optimiser state saved.
 #[derive(Default)]
@@ -136,11 +145,7 @@ struct MemorySink {
 }
 
 impl CheckpointSink for MemorySink {
-    fn save(
-        &mut self,
-        records: &[EvaluationRecord],
-        state: &monorail_anneal::MssaState,
-    ) -> Result<(), String> {
+    fn save(&mut self, records: &[EvaluationRecord], state: &OptimiserState) -> Result<(), String> {
         self.saved = Some((records.to_vec(), state.clone()));
         Ok(())
     }
@@ -195,56 +200,112 @@ fn finished(outcome: Outcome) -> driver::Finished {
     }
 }
 
+const ALGORITHMS: [AlgorithmChoice; 2] = [AlgorithmChoice::Efficient, AlgorithmChoice::Mssa];
+
 #[test]
 fn driver_is_identical_on_one_and_two_threads_and_keeps_every_evaluation() {
-    for method in [SelectionMethod::Given, SelectionMethod::Sobol] {
-        let config = small_config(method);
-        let one = finished(run_driver(&config, 1, None, None, None));
-        let two = finished(run_driver(&config, 2, None, None, None));
-        assert_eq!(one.records, two.records, "{method:?}");
-        assert_eq!(one.report, two.report, "{method:?}");
-        assert_eq!(one.selection, two.selection);
-        // The baseline comes first and scores exactly ob = 1 (Eqs. 33–37: g(0) = 1).
-        assert_eq!(one.records[0].stage, Stage::Baseline);
-        assert_eq!(one.records[0].scores.unwrap().ob, 1.0);
-        let n_anneal = one.records.iter().filter(|r| r.stage == Stage::Annealing).count() as u64;
-        assert_eq!(n_anneal, one.report.stats.n_evaluations, "every annealing evaluation kept");
-        let best = &one.records[one.best_record];
-        assert_eq!(best.scores.unwrap().ob, one.report.best_value);
-        assert!(best.error.is_none());
-        // The failing corner was visited, counted, and never became the best.
-        let n_failed = one.records.iter().filter(|r| r.error.is_some()).count();
-        assert!(n_failed > 0, "{method:?}: the diverging corner was never sampled");
-        assert!(one.report.best_value < 1.0, "{method:?}: no improvement over the baseline");
-        if method == SelectionMethod::Sobol {
-            let s = one.sensitivity.as_ref().unwrap();
-            assert_eq!(s.n_runs, 16 * 8);
-            assert_eq!(
-                one.records.iter().filter(|r| r.stage == Stage::Sensitivity).count(),
-                16 * 8
-            );
+    for algorithm in ALGORITHMS {
+        for method in [SelectionMethod::Given, SelectionMethod::Sobol] {
+            let config = small_config(method, algorithm);
+            let one = finished(run_driver(&config, 1, None, None, None));
+            let two = finished(run_driver(&config, 2, None, None, None));
+            let case = format!("{algorithm:?} {method:?}");
+            assert_eq!(one.records, two.records, "{case}");
+            assert_eq!(one.report, two.report, "{case}");
+            assert_eq!(one.report.algorithm(), algorithm);
+            assert_eq!(one.selection, two.selection);
+            // The baseline comes first and scores exactly ob = 1 (Eqs. 33–37: g(0) = 1).
+            assert_eq!(one.records[0].stage, Stage::Baseline);
+            assert_eq!(one.records[0].scores.unwrap().ob, 1.0);
+            let n_anneal =
+                one.records.iter().filter(|r| r.stage == Stage::Annealing).count() as u64;
+            assert_eq!(n_anneal, one.report.stats().n_evaluations, "{case}: every one kept");
+            assert!(n_anneal <= 400, "{case}: the budget of 400 was exceeded ({n_anneal})");
+            let best = &one.records[one.best_record];
+            assert_eq!(best.scores.unwrap().ob, one.report.best_value());
+            assert!(best.error.is_none());
+            // The failing corner was visited, counted, and never became the best.
+            let n_failed = one.records.iter().filter(|r| r.error.is_some()).count();
+            assert!(n_failed > 0, "{case}: the diverging corner was never sampled");
+            assert!(one.report.best_value() < 1.0, "{case}: no improvement over the baseline");
+            // Every optimiser evaluation belongs to a level or iteration, except MSSA's
+            // start and probe batches (3 chains × (1 + 3 probes)).
+            let steps = one.report.step_of_evaluations(n_anneal as usize);
+            let n_outside = steps.iter().filter(|s| s.is_none()).count();
+            match algorithm {
+                AlgorithmChoice::Efficient => {
+                    // The last iteration may be cut by the budget: at most one batch or one
+                    // local search outside.
+                    assert!(n_outside < 40, "{case}: {n_outside} evaluations in no iteration");
+                }
+                AlgorithmChoice::Mssa => assert_eq!(n_outside, 3 * (1 + 3), "{case}"),
+            }
+            if method == SelectionMethod::Sobol {
+                let s = one.sensitivity.as_ref().unwrap();
+                assert_eq!(s.n_runs, 16 * 8);
+                assert_eq!(
+                    one.records.iter().filter(|r| r.stage == Stage::Sensitivity).count(),
+                    16 * 8
+                );
+            }
         }
     }
 }
 
 #[test]
 fn stop_and_resume_gives_the_uninterrupted_result() {
-    let config = small_config(SelectionMethod::Sobol);
-    let reference = finished(run_driver(&config, 2, None, None, None));
-    assert!(reference.report.history.len() > 3, "too few levels to interrupt");
-    let mut sink = MemorySink::default();
-    match run_driver(&config, 2, Some(&mut sink), Some(2), None) {
-        Outcome::Stopped { levels } => assert_eq!(levels, 2),
-        Outcome::Finished(_) => panic!("the run did not stop"),
+    for algorithm in ALGORITHMS {
+        let config = small_config(SelectionMethod::Sobol, algorithm);
+        let reference = finished(run_driver(&config, 2, None, None, None));
+        assert!(reference.report.n_steps() > 3, "{algorithm:?}: too few steps to interrupt");
+        let mut sink = MemorySink::default();
+        match run_driver(&config, 2, Some(&mut sink), Some(2), None) {
+            Outcome::Stopped { levels } => assert_eq!(levels, 2),
+            Outcome::Finished(_) => panic!("{algorithm:?}: the run did not stop"),
+        }
+        let saved = sink.saved.take().expect("a checkpoint was saved");
+        match &saved.1 {
+            OptimiserState::Mssa(state) => assert_eq!(state.level_idx(), 2),
+            OptimiserState::Efficient(state) => assert_eq!(state.iteration_idx(), 2),
+        }
+        assert_eq!(saved.1.algorithm(), algorithm);
+        // The state survives its JSON form (what a checkpoint file holds) exactly.
+        let text = serde_json::to_string(&saved.1).unwrap();
+        let back: OptimiserState = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, saved.1);
+        // Resume on a different thread count: still identical.
+        let resumed = finished(run_driver(
+            &config,
+            1,
+            None,
+            None,
+            Some((reference.selection.clone(), (saved.0, back))),
+        ));
+        assert_eq!(resumed.records, reference.records, "{algorithm:?}");
+        assert_eq!(resumed.report, reference.report, "{algorithm:?}");
+        assert_eq!(resumed.best_record, reference.best_record);
     }
-    let saved = sink.saved.take().expect("a checkpoint was saved");
-    assert_eq!(saved.1.level_idx(), 2);
-    // Resume on a different thread count: still identical.
-    let resumed =
-        finished(run_driver(&config, 1, None, None, Some((reference.selection.clone(), saved))));
-    assert_eq!(resumed.records, reference.records);
-    assert_eq!(resumed.report, reference.report);
-    assert_eq!(resumed.best_record, reference.best_record);
+}
+
+#[test]
+fn a_checkpoint_of_the_other_algorithm_is_refused() {
+    let config = small_config(SelectionMethod::Given, AlgorithmChoice::Mssa);
+    let mut sink = MemorySink::default();
+    let _ = run_driver(&config, 1, Some(&mut sink), Some(1), None);
+    let (records, state) = sink.saved.take().expect("a checkpoint was saved");
+    let efficient = small_config(SelectionMethod::Given, AlgorithmChoice::Efficient);
+    let params = parameters(6);
+    let settings = DriverSettings {
+        parameters: &params,
+        selection: &efficient.selection,
+        annealing: &efficient.annealing,
+        seed: efficient.seed,
+        stop_after_levels: None,
+        progress: &(),
+    };
+    let start = Start { selection: vec![0, 2, 3], sensitivity: None, records, state: Some(state) };
+    let err = driver::anneal_stage(&Quadratic, &settings, start, None).unwrap_err();
+    assert!(err.to_string().contains("`mssa` run"), "{err}");
 }
 
 /// The default vehicle with short runs (7 s, 5 s recorded: one Sperling window).

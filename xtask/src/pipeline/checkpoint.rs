@@ -6,8 +6,9 @@
 //!   selected parameters and the Sobol step's summary. Written once, after the selection.
 //! - `records-NNNNNN.json`: the evaluation records in chunks, appended one chunk per
 //!   checkpoint (so a long run writes each record once).
-//! - `state.json`: the optimiser's complete state ([`monorail_anneal::MssaState`]) and how many
-//!   chunks and records belong to it. Rewritten after each temperature level. A chunk written
+//! - `state.json`: the optimiser's complete state ([`OptimiserState`]: the efficient
+//!   optimiser's or MSSA's) and how many chunks and records belong to it. Rewritten after each
+//!   iteration (efficient) or temperature level (MSSA). A chunk written
 //!   just before an interruption but not yet counted here is ignored on resume.
 //!
 //! Floats round-trip exactly: serde_json is built with `float_roundtrip`, and non-finite values
@@ -16,7 +17,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use monorail_anneal::MssaState;
+use monorail_study::driver::OptimiserState;
 use serde::{Deserialize, Serialize, de::DeserializeOwned};
 
 use crate::{
@@ -25,7 +26,7 @@ use crate::{
 };
 
 /// Version of the layout; other versions are refused.
-const VERSION: u32 = 1;
+const VERSION: u32 = 2;
 
 /// `meta.json`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -45,8 +46,8 @@ pub(crate) struct Meta<C, S> {
 pub(crate) struct State {
     /// Layout version.
     pub(crate) version: u32,
-    /// The optimiser state (None: the annealing has not reached its first checkpoint).
-    pub(crate) mssa: Option<MssaState>,
+    /// The optimiser state (None: the optimiser has not reached its first checkpoint).
+    pub(crate) optimiser: Option<OptimiserState>,
     /// Record chunks that belong to this state.
     pub(crate) n_chunks: usize,
     /// Records in those chunks.
@@ -88,11 +89,11 @@ impl CheckpointWriter {
     }
 
     /// Appends the records not yet written (`records[n_records..]`) as a new chunk, then
-    /// rewrites `state.json` with `mssa`.
+    /// rewrites `state.json` with `optimiser`.
     pub(crate) fn write(
         &mut self,
         records: &[EvaluationRecord],
-        mssa: Option<&MssaState>,
+        optimiser: Option<&OptimiserState>,
     ) -> anyhow::Result<()> {
         let new = &records[self.n_records.min(records.len())..];
         if !new.is_empty() {
@@ -103,7 +104,7 @@ impl CheckpointWriter {
         #[derive(Serialize)]
         struct StateRef<'a> {
             version: u32,
-            mssa: Option<&'a MssaState>,
+            optimiser: Option<&'a OptimiserState>,
             n_chunks: usize,
             n_records: usize,
         }
@@ -111,7 +112,7 @@ impl CheckpointWriter {
             &self.dir.join("state.json"),
             &StateRef {
                 version: VERSION,
-                mssa,
+                optimiser,
                 n_chunks: self.n_chunks,
                 n_records: self.n_records,
             },
@@ -175,7 +176,7 @@ pub(crate) fn read_state(dir: &Path) -> anyhow::Result<(State, Vec<EvaluationRec
 }
 
 impl monorail_study::driver::CheckpointSink for CheckpointWriter {
-    fn save(&mut self, records: &[EvaluationRecord], state: &MssaState) -> Result<(), String> {
+    fn save(&mut self, records: &[EvaluationRecord], state: &OptimiserState) -> Result<(), String> {
         self.write(records, Some(state)).map_err(|err| format!("{err:#}"))
     }
 }

@@ -1,9 +1,11 @@
-//! CSV tables of an optimise run: every evaluation, the Pareto set, and the per-level,
-//! per-chain annealing history (the data of the paper's Fig. 14).
+//! CSV tables of an optimise run: every evaluation, the Pareto set, and the optimiser's
+//! history (MSSA: per level and chain, the data of the paper's Fig. 14; the efficient
+//! optimiser: per iteration).
 
 use std::fmt::Write as _;
 
-use monorail_anneal::LevelRecord;
+use monorail_anneal::{IterationRecord, LevelRecord};
+use monorail_study::driver::OptimiserReport;
 
 use crate::pipeline::evaluations::{EvaluationRecord, Stage};
 
@@ -16,42 +18,34 @@ pub(crate) fn csv_field(text: &str) -> String {
     }
 }
 
-/// The annealing level of each record (None outside the annealing levels: the Sobol step and
-/// the start and probe batches). Level k covers the annealing evaluations
-/// [end_k − trials_k·n, end_k), with end_k the cumulative count at its end.
-fn levels_of(records: &[EvaluationRecord], history: &[LevelRecord]) -> Vec<Option<u32>> {
-    let spans: Vec<(u64, u64, u32)> = history
-        .iter()
-        .map(|level| {
-            let per_chain = level.chains.first().map_or(0, |c| u64::from(c.n_trials));
-            let trials = per_chain * level.chains.len() as u64;
-            (level.n_evaluations - trials, level.n_evaluations, level.level_idx)
-        })
-        .collect();
-    let mut anneal_idx = 0u64;
+/// The optimiser step of each record: its temperature level (MSSA) or iteration (efficient);
+/// None outside them (the Sobol step, MSSA's start and probe batches, no report).
+fn steps_of(records: &[EvaluationRecord], report: Option<&OptimiserReport>) -> Vec<Option<u32>> {
+    let n_anneal = records.iter().filter(|r| r.stage == Stage::Annealing).count();
+    let steps = report.map_or_else(|| vec![None; n_anneal], |r| r.step_of_evaluations(n_anneal));
+    let mut anneal_idx = 0;
     records
         .iter()
         .map(|r| {
             if r.stage != Stage::Annealing {
                 return None;
             }
-            let i = anneal_idx;
             anneal_idx += 1;
-            spans.iter().find(|(start, end, _)| (*start..*end).contains(&i)).map(|s| s.2)
+            steps[anneal_idx - 1]
         })
         .collect()
 }
 
 /// `evaluations.csv` (all records, `which` = None) or `pareto.csv` (the listed records):
 /// `eval_idx,stage,level,ob,g1_sperling,g2_wear,g3_noise,g4_stress,status,<x of every
-/// parameter>`.
+/// parameter>`; `level` is the MSSA temperature level or the efficient optimiser's iteration.
 pub(crate) fn evaluations_csv(
     records: &[EvaluationRecord],
-    history: &[LevelRecord],
+    report: Option<&OptimiserReport>,
     names: &[String],
     which: Option<&[usize]>,
 ) -> String {
-    let levels = levels_of(records, history);
+    let levels = steps_of(records, report);
     let mut text =
         String::from("eval_idx,stage,level,ob,g1_sperling,g2_wear,g3_noise,g4_stress,status");
     for name in names {
@@ -87,10 +81,43 @@ pub(crate) fn evaluations_csv(
     text
 }
 
-/// `history.csv`: one row per temperature level and chain — level, temperature, inverse
-/// temperature, step scale, chain, current and best ob, acceptance, counts, and the chain's
-/// current x of every selected parameter (the "optimisation path" of Fig. 14b).
-pub(crate) fn history_csv(history: &[LevelRecord], selected_names: &[String]) -> String {
+/// `history.csv` of either optimiser ([`mssa_history_csv`], [`efficient_history_csv`]).
+pub(crate) fn history_csv(report: &OptimiserReport, selected_names: &[String]) -> String {
+    match report {
+        OptimiserReport::Mssa(r) => mssa_history_csv(&r.history, selected_names),
+        OptimiserReport::Efficient(r) => efficient_history_csv(&r.history),
+    }
+}
+
+/// `history.csv` of the efficient optimiser: one row per iteration — iteration, restart,
+/// visiting temperature, current and best ob at its end, accepted proposals, local-search
+/// evaluations, cumulative evaluations.
+pub(crate) fn efficient_history_csv(history: &[IterationRecord]) -> String {
+    let mut text = String::from(
+        "iteration,restart,temperature,current_ob,best_ob,n_accepted,\
+         n_local_search_evaluations,n_evaluations\n",
+    );
+    for it in history {
+        let _ = writeln!(
+            text,
+            "{},{},{},{},{},{},{},{}",
+            it.iteration_idx,
+            it.restart_idx,
+            it.temperature,
+            it.current_value,
+            it.best_value,
+            it.n_accepted,
+            it.n_local_search_evaluations,
+            it.n_evaluations
+        );
+    }
+    text
+}
+
+/// `history.csv` of MSSA: one row per temperature level and chain — level, temperature,
+/// inverse temperature, step scale, chain, current and best ob, acceptance, counts, and the
+/// chain's current x of every selected parameter (the "optimisation path" of Fig. 14b).
+pub(crate) fn mssa_history_csv(history: &[LevelRecord], selected_names: &[String]) -> String {
     let mut text = String::from(
         "level,temperature,inverse_temperature,step_scale,chain,current_ob,best_ob,\
          acceptance_ratio,n_trials,n_accepted,n_invalid,n_evaluations",

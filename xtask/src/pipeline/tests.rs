@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use super::{
     checkpoint::{self, CheckpointWriter},
-    config::{self, PresetName, SelectionMethod},
+    config::{self, AlgorithmChoice, PresetName, SelectionMethod},
     driver::{self, DriverSettings, Outcome, ParameterSpec, ScoredModel, Start},
     evaluations::Scores,
     input::locate_field,
@@ -121,8 +121,10 @@ fn parameters(n: usize) -> Vec<ParameterSpec> {
     (0..n).map(|i| ParameterSpec { name: format!("p{i}"), x_min: -0.5, x_max: 0.5 }).collect()
 }
 
-fn small_config(method: SelectionMethod) -> config::OptimiseConfig {
+fn small_config(method: SelectionMethod, algorithm: AlgorithmChoice) -> config::OptimiseConfig {
     let mut c = config::preset(PresetName::Quick);
+    c.annealing.algorithm = algorithm;
+    c.annealing.batch_size = 4;
     c.selection.method = method;
     c.selection.parameters = vec!["p0".into(), "p2".into(), "p3".into()];
     c.selection.samples = 16;
@@ -168,7 +170,7 @@ fn run_driver(
                 selection: meta.selection,
                 sensitivity: meta.sensitivity,
                 records,
-                state: state.mssa,
+                state: state.optimiser,
             }
         } else {
             let mut records = vec![driver::baseline(&Quadratic, &settings).unwrap()];
@@ -199,20 +201,23 @@ fn finished(outcome: Outcome) -> driver::Finished {
 
 #[test]
 fn stop_and_resume_gives_the_uninterrupted_result() {
-    let config = small_config(SelectionMethod::Sobol);
-    let reference = finished(run_driver(&config, 2, None, None, false));
-    assert!(reference.report.history.len() > 3, "too few levels to interrupt");
-    let dir = scratch_dir("resume");
-    match run_driver(&config, 2, Some(&dir), Some(2), false) {
-        Outcome::Stopped { levels } => assert_eq!(levels, 2),
-        Outcome::Finished(_) => panic!("the run did not stop"),
+    // Through the checkpoint files, for both optimisers.
+    for algorithm in [AlgorithmChoice::Efficient, AlgorithmChoice::Mssa] {
+        let config = small_config(SelectionMethod::Sobol, algorithm);
+        let reference = finished(run_driver(&config, 2, None, None, false));
+        assert!(reference.report.n_steps() > 3, "{algorithm:?}: too few steps to interrupt");
+        let dir = scratch_dir(&format!("resume-{}", algorithm.name()));
+        match run_driver(&config, 2, Some(&dir), Some(2), false) {
+            Outcome::Stopped { levels } => assert_eq!(levels, 2),
+            Outcome::Finished(_) => panic!("{algorithm:?}: the run did not stop"),
+        }
+        // Resume on a different thread count: still identical.
+        let resumed = finished(run_driver(&config, 1, Some(&dir), None, true));
+        assert_eq!(resumed.records, reference.records, "{algorithm:?}");
+        assert_eq!(resumed.report, reference.report, "{algorithm:?}");
+        assert_eq!(resumed.best_record, reference.best_record);
+        let _ = std::fs::remove_dir_all(&dir);
     }
-    // Resume on a different thread count: still identical.
-    let resumed = finished(run_driver(&config, 1, Some(&dir), None, true));
-    assert_eq!(resumed.records, reference.records);
-    assert_eq!(resumed.report, reference.report);
-    assert_eq!(resumed.best_record, reference.best_record);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

@@ -1,12 +1,13 @@
 //! `optimise` end to end on a tiny budget: ob = Σwᵢgᵢ of its own g-values and ob ≤ 1,
 //! `simulate` on `best_vehicle.toml` reproduces the reported metrics, 1 and 2 threads give the
-//! same `result.json`, and a run stopped after k levels and resumed equals the uninterrupted one.
+//! same `result.json`, and a run stopped after k levels and resumed equals the uninterrupted one
+//! (MSSA; the default efficient optimiser through the same checks on its own tiny run).
 
 use std::{path::PathBuf, sync::OnceLock};
 
 use crate::support::{expect_success, num, read, read_json, scratch, xtask};
 
-/// A tiny but complete run: 2 parameters, 2 chains, 4 temperature levels of 3 trials
+/// A tiny but complete MSSA run: 2 parameters, 2 chains, 4 temperature levels of 3 trials
 /// (C_l = 0.5 from T_i down to T_e = 0.1·T_i), 7 s simulations (5 s recorded: one GB/T 5599
 /// Sperling window). Weights deliberately unequal so Σwᵢgᵢ tests the weighting.
 pub(crate) const TINY: &str = r#"
@@ -20,6 +21,7 @@ weights = [0.4, 0.3, 0.1, 0.2]
 method = "given"
 parameters = ["front.air_spring.cz", "front.guide_wheel.kr"]
 [annealing]
+algorithm = "mssa"
 n_starts = 2
 probe_trials = 1
 trials_per_level = 3
@@ -229,6 +231,7 @@ transient_s = 2.0
 method = "given"
 parameters = ["front.driving_wheel.kr", "rear.driving_wheel.kr"]
 [annealing]
+algorithm = "mssa"
 n_starts = 2
 probe_trials = 1
 trials_per_level = 4
@@ -261,4 +264,65 @@ fn a_deflection_limit_is_enforced_on_every_accepted_point() {
     let free_after =
         num(&read_json(&dir.join("free/result.json"))["static_deflection_after"]["driving_m"], "");
     assert!(free_after > 0.021, "the unconstrained optimum deflects only {free_after} m");
+}
+
+/// The default optimiser (efficient) on a tiny budget: 2 parameters, batches of 2, 60
+/// evaluations of 7 s runs (the first iteration's local search alone may take up to 8 sweeps
+/// of 2 polls of 2 points and their combined points, so 60 leaves room for several iterations).
+const TINY_EFFICIENT: &str = r#"
+seed = 5
+[simulation]
+duration_s = 7.0
+transient_s = 2.0
+[selection]
+method = "given"
+parameters = ["front.air_spring.cz", "front.guide_wheel.kr"]
+[annealing]
+batch_size = 2
+max_evaluations = 60
+"#;
+
+#[test]
+fn the_efficient_optimiser_resumes_bit_identically_on_another_thread_count() {
+    let dir = scratch("optimise-efficient");
+    std::fs::write(dir.join("e.toml"), TINY_EFFICIENT).unwrap();
+    let args = ["optimise", "--config", "e.toml", "--threads", "2", "--out", "whole", "--quiet"];
+    expect_success(&xtask(&dir, &args), "optimise (efficient)");
+    let result = read_json(&dir.join("whole/result.json"));
+    assert_eq!(result["algorithm"], "efficient");
+    assert!(num(&result["ob"], "ob") <= 1.0);
+    let run = read_json(&dir.join("whole/run.json"));
+    // The budget is never exceeded: a batch that would exceed it is not started, and no batch
+    // holds more than batch_size + 1 = 3 points, so the run stops at most 2 short of it.
+    let n_opt = num(&run["evaluations"]["annealing"], "annealing");
+    assert!((58.0..=60.0).contains(&n_opt), "{n_opt} optimiser evaluations");
+    let history = read(&dir.join("whole/history.csv"));
+    let n_iterations = num(&run["annealing"]["levels"], "levels");
+    assert_eq!((history.lines().count() - 1) as f64, n_iterations, "one row per iteration");
+    assert!(n_iterations >= 2.0, "too few iterations to interrupt");
+    assert!(read(&dir.join("whole/convergence.svg")).starts_with("<svg"));
+    let stop = [
+        "optimise",
+        "--config",
+        "e.toml",
+        "--threads",
+        "2",
+        "--out",
+        "part",
+        "--stop-after-levels",
+        "1",
+        "--quiet",
+    ];
+    let stdout = expect_success(&xtask(&dir, &stop), "optimise --stop-after-levels 1");
+    assert!(stdout.contains("stopped after 1 iterations"), "{stdout}");
+    let resume = ["optimise", "--resume", "part", "--threads", "1", "--quiet"];
+    expect_success(&xtask(&dir, &resume), "optimise --resume (efficient)");
+    for file in ["result.json", "evaluations.csv", "history.csv", "pareto.csv", "best_vehicle.toml"]
+    {
+        assert_eq!(
+            read(&dir.join("part").join(file)),
+            read(&dir.join("whole").join(file)),
+            "{file}"
+        );
+    }
 }
