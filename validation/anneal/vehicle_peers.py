@@ -9,6 +9,9 @@ budget of the quick preset. CI never runs this script; its output is committed a
     bash validation/anneal/setup_venv.sh          # numpy, scipy, cma, pymoo in validation/.venv
     validation/.venv/bin/python validation/anneal/vehicle_peers.py --seeds 0 1 2 > validation/anneal/vehicle_peers.json
 
+`--methods cma` (or `dual_annealing`) runs one of them; `--config` with `preset = "quick_paper"`
+compares on the paper's single-run objective (the default is the duty cycle of the quick preset).
+
 The optimised parameters are the selection of a finished `optimise` run (`--result
 out/optimise/result.json`, its `best_x` names), or the paper's 14 when no run is given. Every
 evaluation is counted; the best-so-far curve is recorded per run.
@@ -84,6 +87,8 @@ def main():
     parser.add_argument("--result", default=None, help="result.json of an optimise run")
     parser.add_argument("--budget", type=int, default=3224)
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    parser.add_argument("--methods", nargs="+", default=["dual_annealing", "cma"],
+                        choices=["dual_annealing", "cma"])
     args = parser.parse_args()
     names = PAPER_14
     if args.result:
@@ -92,7 +97,8 @@ def main():
     lower = [-0.5] * len(names)
     upper = [0.5] * len(names)
     runs = []
-    for method, runner in [("dual_annealing", run_dual_annealing), ("cma", run_cma)]:
+    runners = {"dual_annealing": run_dual_annealing, "cma": run_cma}
+    for method, runner in [(m, runners[m]) for m in args.methods]:
         for seed in args.seeds:
             f = Objective(args.xtask, names, args.config)
             t0 = time.perf_counter()
