@@ -178,4 +178,29 @@ pub enum TrackError {
         /// The offending value.
         value: f64,
     },
+    /// A route segment is invalid (its length, radius, turn, grade or cant, or a curvature
+    /// that jumps at its start).
+    #[error("route segment {segment} ({kind}): {field} = {value}: {reason}")]
+    RouteSegment {
+        /// 1-based index of the segment in the route.
+        segment: usize,
+        /// Its kind (`straight`, `transition`, `curve`).
+        kind: &'static str,
+        /// The offending field, e.g. `radius_m`.
+        field: &'static str,
+        /// The offending value (SI unit of the field; NaN when the field is missing).
+        value: f64,
+        /// Why it is rejected.
+        reason: String,
+    },
+    /// A route has no segments, or a route-wide setting is invalid.
+    #[error("route: {field} = {value}: {reason}")]
+    Route {
+        /// The offending field, e.g. `segments`.
+        field: &'static str,
+        /// The offending value.
+        value: f64,
+        /// Why it is rejected.
+        reason: String,
+    },
 }

@@ -68,6 +68,13 @@
 //! of the [`TrackGeometry`] — straight for now. Curves (radius, cant, transition) will be new
 //! `#[non_exhaustive]` variants and fields; the sampling signatures will not change.
 //!
+//! # Routes
+//! [`Route`] is the design geometry of a line as a sequence of [`SegmentSpec`]s — straight,
+//! clothoid transition, circular curve left or right, each with an optional grade change
+//! (vertical curve) and cant change — validated ([`TrackError::RouteSegment`] names the
+//! segment) and evaluated at any station in O(1) ([`Route::sample`]); see the `route` module.
+//! The irregularities of a [`Guideway`] sit on top of it, sampled at the station.
+//!
 //! # Determinism
 //! A profile is a pure function of (PSD, band, method, spacing, length, seed, rail). The same
 //! inputs give bit-identical output on the same build and CPU; rustfft selects its SIMD kernels
@@ -113,6 +120,7 @@
 mod error;
 mod guideway;
 mod psd;
+mod route;
 mod synthesis;
 mod table;
 #[cfg(test)]
@@ -128,6 +136,9 @@ pub use crate::{
     psd::{
         Direction, FraClass, GermanLevel, PowerLawPsd, Psd, RailwayPsd, WavelengthBand,
         band_variance_m2,
+    },
+    route::{
+        ROUTE_SPACING_M, Route, RouteLimits, RouteSample, RouteSpec, SegmentKind, SegmentSpec, Turn,
     },
     synthesis::{SynthesisMethod, synthesise_profile},
     table::TabulatedPsd,

@@ -6,6 +6,10 @@
 //!   the guideway, solve the equilibrium, integrate and record.
 //! - `simulate_20s`: integration and recording only, from a settled model.
 //! - `rhs`: one right-hand side of the vehicle ODE.
+//! - `s_curve_20s`: the shipped S-curve scenario, 20 s at 60 km/h on the same vehicle and
+//!   irregularity (build on the route, equilibrium on the steady route, integrate and record
+//!   the curving outputs too): against `run_case_20s`, the cost of a run on a route (target
+//!   ≤ 1.2×).
 //!
 //! Each is measured twice: `vehicle_run/…` on criterion's wall clock and `vehicle_run_cpu/…`
 //! on the thread's CPU time (first field of `/proc/thread-self/schedstat`, Linux), which on a
@@ -21,7 +25,7 @@ use std::time::Duration;
 use criterion::measurement::{Measurement, ValueFormatter};
 use criterion::{Criterion, Throughput, criterion_main};
 use monorail_dynamics::OdeSystem;
-use monorail_vehicle::{VehicleDescription, VehicleModel, run_case};
+use monorail_vehicle::{Scenario, VehicleDescription, VehicleModel, run_case};
 
 /// The calling thread's CPU time in ns, from `/proc/thread-self/schedstat`.
 fn thread_cpu_ns() -> Option<u64> {
@@ -98,6 +102,10 @@ fn bench_group<M: Measurement>(c: &mut Criterion<M>, name: &str) {
         .warm_up_time(Duration::from_secs(1));
     group.bench_function("run_case_20s", |b| {
         b.iter(|| run_case(black_box(&description)).expect("the default case runs"))
+    });
+    let s_curve = Scenario::builtin("s_curve").expect("the shipped S-curve");
+    group.bench_function("s_curve_20s", |b| {
+        b.iter(|| s_curve.run(black_box(&description)).expect("the S-curve runs"))
     });
     let mut model = VehicleModel::new(&description).expect("the default model builds");
     let equilibrium = model.settle().expect("the default model settles");

@@ -47,12 +47,13 @@ use std::cell::Cell;
 use std::sync::Arc;
 
 use monorail_track::{Guideway, Rail};
+
+use crate::drive::DriveLink;
+use crate::frame::{FrameMotion, LocalTrack};
 use monorail_tyre::{ContactForces, ContactKinematics, Tyre};
 use nalgebra::Vector3;
 
-use monorail_dynamics::{
-    ElementInput, ElementStiffness, MarkerId, MarkerKinematics, UserElement, Wrench,
-};
+use monorail_dynamics::{ElementInput, ElementStiffness, MarkerId, MarkerKinematics, Wrench};
 
 /// Which guideway surface a wheel presses on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -105,6 +106,8 @@ pub struct ContactState {
 /// Contact geometry in ground axes and the tyre-frame kinematics.
 #[derive(Debug, Clone, Copy)]
 struct Geometry {
+    /// The carrier's absolute angular velocity (on a route: plus the frame's yaw rate).
+    omega: Vector3<f64>,
     normal: Vector3<f64>,
     rolling: Vector3<f64>,
     axial: Vector3<f64>,
@@ -152,6 +155,13 @@ pub struct TyreContact {
     wall_half_width_m: f64,
     axial_slip_force: bool,
     guideway: Arc<Guideway>,
+    /// On a route: the moving frame (`None`: straight, level track at constant speed).
+    frame: Option<Arc<FrameMotion>>,
+    /// On a route, a driving wheel: where its motor's force command is (drive.rs).
+    drive: Option<DriveLink>,
+    /// Rolling-resistance coefficient f_r (on a route; 0 on straight track): a moment
+    /// −f_r·F_r·|p − c| against the spin.
+    rolling_resistance: f64,
 }
 
 /// Construction data of a [`TyreContact`].
@@ -170,6 +180,9 @@ pub(crate) struct TyreContactSpec {
     pub(crate) wall_half_width_m: f64,
     pub(crate) axial_slip_force: bool,
     pub(crate) guideway: Arc<Guideway>,
+    pub(crate) frame: Option<Arc<FrameMotion>>,
+    pub(crate) drive: Option<DriveLink>,
+    pub(crate) rolling_resistance: f64,
 }
 
 impl TyreContact {
@@ -188,6 +201,9 @@ impl TyreContact {
             wall_half_width_m: spec.wall_half_width_m,
             axial_slip_force: spec.axial_slip_force,
             guideway: spec.guideway,
+            frame: spec.frame,
+            drive: spec.drive,
+            rolling_resistance: spec.rolling_resistance,
         }
     }
 
@@ -221,42 +237,108 @@ impl TyreContact {
         self.wheel
     }
 
-    /// Surface normal n (towards the wheel) and the centre's height h above the surface, m.
+    /// Surface normal n (towards the wheel), the centre's height h above the surface (m), the
+    /// velocity of the frame relative to the guideway material at the centre (m/s, so that
+    /// v_c + it is the centre's velocity relative to the material) and the frame's yaw rate
+    /// (rad/s; 0 on straight track).
     #[inline(always)]
-    fn surface_frame(&self, time_s: f64, centre: &Vector3<f64>) -> (Vector3<f64>, f64) {
+    fn surface_frame(
+        &self,
+        time_s: f64,
+        centre: &Vector3<f64>,
+    ) -> (Vector3<f64>, f64, Vector3<f64>, f64) {
+        if let Some(frame) = &self.frame {
+            return self.surface_on_route(frame, time_s, centre);
+        }
         let x_track_m = self.speed_m_per_s * time_s + centre.x;
         let sample = self.guideway.sample(self.surface.rail(), x_track_m);
         let inv_norm = 1.0 / (1.0 + sample.slope * sample.slope).sqrt();
+        let frame_velocity = Vector3::new(self.speed_m_per_s, 0.0, 0.0);
         match self.surface {
             ContactSurface::LeftRunning | ContactSurface::RightRunning => (
                 Vector3::new(-sample.slope * inv_norm, 0.0, inv_norm),
                 (centre.z - sample.value_m) * inv_norm,
+                frame_velocity,
+                0.0,
             ),
             ContactSurface::LeftWall => (
                 Vector3::new(sample.slope * inv_norm, -inv_norm, 0.0),
                 (self.wall_half_width_m + sample.value_m - centre.y) * inv_norm,
+                frame_velocity,
+                0.0,
             ),
             ContactSurface::RightWall => (
                 Vector3::new(-sample.slope * inv_norm, inv_norm, 0.0),
                 (centre.y + self.wall_half_width_m - sample.value_m) * inv_norm,
+                frame_velocity,
+                0.0,
             ),
         }
+    }
+
+    /// [`TyreContact::surface_frame`] on a route (docs/method.md §1.6): the cross-section at
+    /// the station under the wheel centre, seen from the moving frame, carries the
+    /// irregularity along its up (running surfaces) or lateral (walls) axis.
+    #[inline(always)]
+    fn surface_on_route(
+        &self,
+        frame: &FrameMotion,
+        time_s: f64,
+        centre: &Vector3<f64>,
+    ) -> (Vector3<f64>, f64, Vector3<f64>, f64) {
+        let f = frame.state(time_s);
+        let station_guess = f.station_m + centre.x;
+        let local = LocalTrack::at(frame.route(), &f, station_guess);
+        let offset = centre - local.point_m;
+        // The station of the cross-section through the centre (one Newton step on the tangent;
+        // the remaining error is O(κ·Δs²), micrometres).
+        let station = station_guess + offset.dot(&local.tangent_h);
+        let sample = self.guideway.sample(self.surface.rail(), station - frame.start_station_m());
+        // The irregularity's slope per station, turned into one per arc length.
+        let slope = sample.slope * local.tangent_h.dot(&local.tangent);
+        let inv_norm = 1.0 / (1.0 + slope * slope).sqrt();
+        let w = f.yaw_rate_rad_per_s;
+        let v = f.speed_m_per_s;
+        let frame_velocity = Vector3::new(v - w * centre.y, w * centre.x, v * f.grade);
+        let (normal, height) = match self.surface {
+            ContactSurface::LeftRunning | ContactSurface::RightRunning => (
+                (local.up - slope * local.tangent) * inv_norm,
+                (offset.dot(&local.up) - sample.value_m) * inv_norm,
+            ),
+            ContactSurface::LeftWall => (
+                (slope * local.tangent - local.lateral) * inv_norm,
+                (self.wall_half_width_m + sample.value_m - offset.dot(&local.lateral)) * inv_norm,
+            ),
+            ContactSurface::RightWall => (
+                (local.lateral - slope * local.tangent) * inv_norm,
+                (offset.dot(&local.lateral) + self.wall_half_width_m - sample.value_m) * inv_norm,
+            ),
+        };
+        (normal, height, frame_velocity, w)
     }
 
     /// Radial deflection only (cheap; for contact checks), m.
     #[inline]
     pub fn deflection_m(&self, time_s: f64, wheel: &MarkerKinematics) -> f64 {
-        let (normal, height_m) = self.surface_frame(time_s, &wheel.position_m);
+        let (normal, height_m, _, _) = self.surface_frame(time_s, &wheel.position_m);
         let axle = wheel.rotation * self.axle_body;
         let normal_perp = normal - normal.dot(&axle) * axle;
         self.radius_m * normal_perp.norm() - height_m
+    }
+
+    /// The spin of free rolling, v_x/(R − δ), rad/s, for the wheel-centre kinematics `wheel`
+    /// (out of contact: v_x/R, the spin it would touch down with).
+    pub(crate) fn free_rolling_spin_rad_per_s(&self, time_s: f64, wheel: &MarkerKinematics) -> f64 {
+        let g = self.geometry(time_s, wheel, 0.0);
+        let radius = self.radius_m - g.kinematics.deflection_m.max(0.0);
+        g.kinematics.rolling_velocity_m_per_s / radius
     }
 
     /// Contact geometry and the kinematics handed to monorail-tyre (see the module docs).
     #[inline(always)]
     fn geometry(&self, time_s: f64, wheel: &MarkerKinematics, spin_rad_per_s: f64) -> Geometry {
         let centre = wheel.position_m;
-        let (normal, height_m) = self.surface_frame(time_s, &centre);
+        let (normal, height_m, frame_velocity, yaw_rate) = self.surface_frame(time_s, &centre);
         let axle = wheel.rotation * self.axle_body;
         let normal_dot_axle = normal.dot(&axle);
         let normal_perp = normal - normal_dot_axle * axle;
@@ -267,8 +349,14 @@ impl TyreContact {
         let rolling_raw = axle.cross(&normal);
         let rolling = rolling_raw / rolling_raw.norm();
         let axial = normal.cross(&rolling);
-        let relative_velocity = wheel.velocity_m_per_s + Vector3::new(self.speed_m_per_s, 0.0, 0.0);
-        let omega = &wheel.angular_velocity_rad_per_s;
+        let relative_velocity = wheel.velocity_m_per_s + frame_velocity;
+        // The carrier's absolute angular velocity: on a route its rate relative to the turning
+        // frame plus the frame's yaw rate (docs/method.md §1.6).
+        let omega = if self.frame.is_some() {
+            wheel.angular_velocity_rad_per_s + Vector3::new(0.0, 0.0, yaw_rate)
+        } else {
+            wheel.angular_velocity_rad_per_s
+        };
         let kinematics = ContactKinematics {
             deflection_m,
             deflection_rate_m_per_s: -relative_velocity.dot(&normal),
@@ -276,7 +364,7 @@ impl TyreContact {
             axial_velocity_m_per_s: (relative_velocity + omega.cross(&arm)).dot(&axial),
             spin_rad_per_s,
         };
-        Geometry { normal, rolling, axial, axle, arm, kinematics }
+        Geometry { omega, normal, rolling, axial, axle, arm, kinematics }
     }
 
     /// Forces of monorail-tyre for `geometry`, with the axial switch applied.
@@ -326,22 +414,34 @@ impl TyreContact {
     }
 }
 
-impl UserElement for TyreContact {
-    fn markers(&self) -> [MarkerId; 2] {
+impl TyreContact {
+    /// The markers (ground, wheel centre).
+    pub fn markers(&self) -> [MarkerId; 2] {
         [self.ground, self.wheel]
     }
 
+    /// The contact wrench on the carrier at one instant (adds the spin acceleration to
+    /// `extra_state_derivatives`).
     #[inline]
-    fn evaluate(&self, input: &ElementInput<'_>, extra_state_derivatives: &mut [f64]) -> Wrench {
+    pub fn evaluate(
+        &self,
+        input: &ElementInput<'_>,
+        extra_state_derivatives: &mut [f64],
+    ) -> Wrench {
         let wheel = input.marker_j;
         let spin_rad_per_s = input.extra_states[self.spin_state];
         let g = self.geometry(input.time_s, wheel, spin_rad_per_s);
+        // On a route, a driving wheel: the motor torque, reacted by the gearbox (drive.rs).
+        let motor_torque_n_m = self.motor_torque_n_m(input.extra_states, &g);
         if g.kinematics.deflection_m <= 0.0 {
-            // Out of contact: no contact force; the spin keeps its rate, the carrier still
-            // feels the spinning wheel's gyroscopic reaction.
-            let gyroscopic = -self.spin_inertia_kg_m2
-                * spin_rad_per_s
-                * wheel.angular_velocity_rad_per_s.cross(&g.axle);
+            // Out of contact: no contact force; the spin keeps its rate (or follows its motor),
+            // the carrier still feels the spinning wheel's gyroscopic reaction.
+            let mut gyroscopic = -self.spin_inertia_kg_m2 * spin_rad_per_s * g.omega.cross(&g.axle);
+            if motor_torque_n_m != 0.0 {
+                extra_state_derivatives[self.spin_state] +=
+                    motor_torque_n_m / self.spin_inertia_kg_m2;
+                gyroscopic -= motor_torque_n_m * g.axle;
+            }
             self.last.set(TyreSample {
                 deflection_m: g.kinematics.deflection_m,
                 ..TyreSample::default()
@@ -366,10 +466,16 @@ impl UserElement for TyreContact {
             + forces.axial_force_n * g.axial;
         let aligning = forces.aligning_moment_n_m * g.normal;
         let spin_moment_n_m = (g.arm.cross(&force) + aligning).dot(&g.axle);
-        extra_state_derivatives[self.spin_state] += spin_moment_n_m / self.spin_inertia_kg_m2;
-        let gyroscopic = -self.spin_inertia_kg_m2
-            * spin_rad_per_s
-            * wheel.angular_velocity_rad_per_s.cross(&g.axle);
+        let mut gyroscopic = -self.spin_inertia_kg_m2 * spin_rad_per_s * g.omega.cross(&g.axle);
+        if self.frame.is_some() {
+            // Rolling resistance acts between tread and surface: on the wheel's spin only.
+            let resistance = self.rolling_resistance_n_m(forces.radial_force_n, &g, spin_rad_per_s);
+            extra_state_derivatives[self.spin_state] +=
+                (spin_moment_n_m + resistance + motor_torque_n_m) / self.spin_inertia_kg_m2;
+            gyroscopic -= motor_torque_n_m * g.axle;
+        } else {
+            extra_state_derivatives[self.spin_state] += spin_moment_n_m / self.spin_inertia_kg_m2;
+        }
         Wrench {
             force_n: force,
             moment_nm: aligning - spin_moment_n_m * g.axle + gyroscopic,
@@ -377,7 +483,70 @@ impl UserElement for TyreContact {
         }
     }
 
-    fn stiffness(&self) -> ElementStiffness {
+    /// The motor torque on this wheel about its axle for the extra states `extra_states`,
+    /// N·m (0 but for a driving wheel on a route): its share of the force command times the
+    /// loaded radius |p − c| from the axle to the contact point (R out of contact), so that
+    /// the tread force it takes is exactly the share.
+    #[inline(always)]
+    fn motor_torque_n_m(&self, extra_states: &[f64], g: &Geometry) -> f64 {
+        match &self.drive {
+            Some(link) => {
+                let lever =
+                    if g.kinematics.deflection_m > 0.0 { g.arm.norm() } else { self.radius_m };
+                extra_states[link.force_state] * link.share * lever
+            }
+            None => 0.0,
+        }
+    }
+
+    /// The rolling-resistance moment about the axle, −f_r·F_r·|p − c|·sgn Ω (the loaded
+    /// radius from the axle to the contact point; sgn smoothed linearly below 0.5 rad/s), N·m:
+    /// the tread balances it with f_r·F_r.
+    #[inline(always)]
+    fn rolling_resistance_n_m(
+        &self,
+        radial_force_n: f64,
+        g: &Geometry,
+        spin_rad_per_s: f64,
+    ) -> f64 {
+        if self.rolling_resistance == 0.0 {
+            return 0.0;
+        }
+        let direction = (spin_rad_per_s / 0.5).clamp(-1.0, 1.0);
+        -self.rolling_resistance * radial_force_n.max(0.0) * g.arm.norm() * direction
+    }
+
+    /// The total moment about the axle on the wheel (contact, rolling resistance, motor) for
+    /// the wheel-centre kinematics `wheel`, spin Ω and the system's extra states, N·m: the
+    /// spin's rate times its inertia.
+    pub(crate) fn spin_moment_total_n_m(
+        &self,
+        time_s: f64,
+        wheel: &MarkerKinematics,
+        spin_rad_per_s: f64,
+        extra_states: &[f64],
+    ) -> f64 {
+        let g = self.geometry(time_s, wheel, spin_rad_per_s);
+        let motor = self.motor_torque_n_m(extra_states, &g);
+        if g.kinematics.deflection_m <= 0.0 {
+            return motor;
+        }
+        let forces = self.forces(&g);
+        let force = forces.radial_force_n * g.normal
+            + forces.rolling_force_n * g.rolling
+            + forces.axial_force_n * g.axial;
+        let contact =
+            g.arm.cross(&force).dot(&g.axle) + forces.aligning_moment_n_m * g.normal.dot(&g.axle);
+        let resistance = if self.frame.is_some() {
+            self.rolling_resistance_n_m(forces.radial_force_n, &g, spin_rad_per_s)
+        } else {
+            0.0
+        };
+        contact + resistance + motor
+    }
+
+    /// Radial stiffness and damping for the explicit step bound.
+    pub fn stiffness(&self) -> ElementStiffness {
         let p = self.tyre.params();
         ElementStiffness {
             translational_n_per_m: p.radial_stiffness_n_per_m,

@@ -119,6 +119,15 @@ pub enum VehicleError {
     /// The multibody engine reported an error (equilibrium, integration, modal analysis).
     #[error("multibody engine: {0}")]
     Dynamics(#[from] DynamicsError),
+    /// A scenario file is invalid: its route (the message names the segment), speed profile,
+    /// placement on the route or an override.
+    #[error("scenario: line {line}: {message}")]
+    Scenario {
+        /// 1-based line of the offending table or field (0 when unknown).
+        line: usize,
+        /// What is wrong, naming the field (and the segment).
+        message: String,
+    },
 }
 
 fn suggestion_text(suggestion: &Option<String>) -> String {

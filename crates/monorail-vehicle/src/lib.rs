@@ -31,14 +31,17 @@
 
 mod catalogue;
 mod contact;
+mod drive;
 mod equilibrium;
 mod error;
 mod excitation;
+mod frame;
 pub mod metrics;
 mod modal;
 mod model;
 mod params;
 mod run;
+mod scenario;
 mod summary;
 
 #[cfg(test)]
@@ -50,9 +53,11 @@ pub use self::{
         SuspensionParam, correction_factor,
     },
     contact::{ContactState, ContactSurface, TyreContact, TyreSample},
+    drive::{DRIVE_BANDWIDTH_HZ, DRIVE_DAMPING_RATIO, DriveController, MOTOR_TIME_CONSTANT_S},
     equilibrium::{Equilibrium, FORCE_TOLERANCE, SPIN_RATE_TOLERANCE},
     error::VehicleError,
     excitation::FADE_IN_M,
+    frame::{FrameInertia, FrameMotion, FrameState, SpeedPhase, SpeedProfile, VehicleElement},
     modal::{CarBodyMode, VehicleModal},
     model::{
         BodyInfo, BogieEnd, ComponentInfo, Side, StopInfo, TyreInfo, VehicleModel, VehicleSystem,
@@ -66,8 +71,9 @@ pub use self::{
         TractionControlParams, TyreParams, VehicleDescription, VehicleParams,
     },
     run::{
-        BodySeries, ComponentSeries, RunOutput, RunStats, SENSOR_NAMES, SensorSeries, StopSeries,
-        TyreSeries, run_case,
+        BodySeries, ClearanceEnvelope, ComponentSeries, CurvingSeries, RunOutput, RunStats,
+        SENSOR_NAMES, SensorSeries, StopSeries, TyreSeries, run_case,
     },
-    summary::{AirSpringSummary, RunSummary, StopSummary, TyreSummary},
+    scenario::{BUILTIN_SCENARIOS, ROUTE_END_MARGIN_M, Scenario},
+    summary::{AirSpringSummary, CurvingSummary, RunSummary, StopSummary, TyreSummary},
 };

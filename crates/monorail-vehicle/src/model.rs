@@ -39,8 +39,10 @@ use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
 use crate::catalogue::BogiePosition;
 use crate::contact::{ContactState, ContactSurface, TyreContact, TyreContactSpec};
+use crate::drive::{DriveController, DriveLink};
 use crate::error::VehicleError;
 use crate::excitation::build_guideway;
+use crate::frame::{FrameInertia, FrameMotion, LocalTrack, VehicleElement};
 use crate::params::{
     BodyParams, BushingParams, CorneringStiffnessChoice, LateralLawChoice, TyreParams,
     VehicleDescription,
@@ -192,7 +194,7 @@ pub struct StopInfo {
 impl StopInfo {
     /// Travel of marker j along the closing direction from the nominal pose in state `y`, m
     /// (contact beyond `gap_m`).
-    pub(crate) fn travel_m(&self, mbs: &MultibodySystem<TyreContact>, y: &[f64]) -> f64 {
+    pub(crate) fn travel_m(&self, mbs: &MultibodySystem<VehicleElement>, y: &[f64]) -> f64 {
         let i = mbs.marker_kinematics(y, self.marker_i);
         let j = mbs.marker_kinematics(y, self.marker_j);
         (i.rotation * self.axis).dot(&(j.position_m - i.position_m))
@@ -201,7 +203,7 @@ impl StopInfo {
 
 #[allow(clippy::too_many_arguments)]
 fn add_stop(
-    builder: &mut SystemBuilder<TyreContact>,
+    builder: &mut SystemBuilder<VehicleElement>,
     name: &str,
     (marker_i, marker_j): (MarkerId, MarkerId),
     axis: Vector3<f64>,
@@ -245,7 +247,7 @@ pub(crate) struct TranslationalSpring {
 
 impl TranslationalSpring {
     /// Force on the body of marker `j`, ground axes, N.
-    pub(crate) fn force_n(&self, mbs: &MultibodySystem<TyreContact>, y: &[f64]) -> Vector3<f64> {
+    pub(crate) fn force_n(&self, mbs: &MultibodySystem<VehicleElement>, y: &[f64]) -> Vector3<f64> {
         let i = mbs.marker_kinematics(y, self.marker_i);
         let j = mbs.marker_kinematics(y, self.marker_j);
         let d = i.rotation.tr_mul(&(j.position_m - i.position_m));
@@ -285,7 +287,7 @@ pub(crate) struct Capture {
 /// integration driver.
 #[derive(Debug, Clone)]
 pub struct VehicleSystem {
-    pub(crate) mbs: MultibodySystem<TyreContact>,
+    pub(crate) mbs: MultibodySystem<VehicleElement>,
     car_body: BodyId,
     reference_lateral_m: f64,
     max_roll_rad: f64,
@@ -298,12 +300,12 @@ pub struct VehicleSystem {
 
 impl VehicleSystem {
     /// The underlying multibody system.
-    pub fn multibody(&self) -> &MultibodySystem<TyreContact> {
+    pub fn multibody(&self) -> &MultibodySystem<VehicleElement> {
         &self.mbs
     }
 
     /// Mutable access to the multibody system (for output evaluation).
-    pub fn multibody_mut(&mut self) -> &mut MultibodySystem<TyreContact> {
+    pub fn multibody_mut(&mut self) -> &mut MultibodySystem<VehicleElement> {
         &mut self.mbs
     }
 
@@ -320,7 +322,7 @@ impl VehicleSystem {
         for (bogie, tyres) in BogiePosition::ALL.iter().zip(&self.bogie_tyres) {
             let mut largest = f64::NEG_INFINITY;
             for &k in tyres {
-                let contact = &users[k];
+                let contact = users[k].tyre();
                 let wheel = self.mbs.marker_kinematics(y, contact.wheel_marker());
                 largest = largest.max(contact.deflection_m(time_s, &wheel));
                 if largest > 0.0 {
@@ -347,7 +349,7 @@ impl OdeSystem for VehicleSystem {
         if capture.armed && time_s == capture.time_s && y == capture.state.as_slice() {
             capture.derivative.copy_from_slice(dydt);
             for (sample, contact) in capture.tyres.iter_mut().zip(self.mbs.user_elements()) {
-                *sample = contact.last_sample();
+                *sample = contact.tyre().last_sample();
             }
             capture.armed = false;
             capture.captured = true;
@@ -400,6 +402,10 @@ pub struct VehicleModel {
     pub(crate) car_body: BodyId,
     /// Sensor points relative to the car-body centre of gravity, body axes (front, centre, rear).
     pub(crate) sensors_body_m: [Vector3<f64>; 3],
+    /// The moving frame on a route.
+    pub(crate) frame: Option<Arc<FrameMotion>>,
+    /// The clearance envelope checked on a route.
+    pub(crate) clearance: crate::run::ClearanceEnvelope,
 }
 
 /// Nominal load of each tyre for the load-proportional cornering stiffness (N), or `None` for
@@ -411,20 +417,32 @@ impl VehicleModel {
     /// its irregularity settings, long enough for its run.
     pub fn new(description: &VehicleDescription) -> Result<VehicleModel, VehicleError> {
         description.validate()?;
-        let geometry = &description.vehicle.bogie.geometry;
-        let half_distance = 0.5 * description.vehicle.bogie.centre_distance_m;
-        let x_front = half_distance
-            + geometry.guide_wheel_x_m.max(geometry.stable_wheel_x_m).max(
-                description.vehicle.bogie.gearbox.cg_m[0]
-                    + description.vehicle.front.driving_wheel.radius_m,
-            );
         let guideway = build_guideway(
             &description.irregularity,
-            x_front,
+            leading_wheel_x_m(description),
             description.run.speed_m_per_s,
             description.run.duration_s,
         )?;
-        VehicleModel::assemble(description, guideway, None)
+        VehicleModel::assemble(description, guideway, None, None)
+    }
+
+    /// Assembles the vehicle of `description` on a route: the moving frame of `frame` carries
+    /// it along the route at its speed profile (frame.rs; `description.run.speed_m_per_s` is
+    /// not used), and the irregularities of `description` sit on the route's design geometry.
+    pub fn on_route(
+        description: &VehicleDescription,
+        frame: FrameMotion,
+    ) -> Result<VehicleModel, VehicleError> {
+        description.validate()?;
+        let duration_s = description.run.duration_s;
+        let (_, _, distance_m) = frame.profile().at(duration_s);
+        let guideway = build_guideway(
+            &description.irregularity,
+            leading_wheel_x_m(description),
+            distance_m / duration_s,
+            duration_s,
+        )?;
+        VehicleModel::assemble(description, guideway, Some(Arc::new(frame)), None)
     }
 
     /// Re-assembles the same vehicle on the same guideway with load-proportional cornering
@@ -433,35 +451,84 @@ impl VehicleModel {
         &self,
         nominal_loads_n: &[f64],
     ) -> Result<VehicleModel, VehicleError> {
-        VehicleModel::assemble(&self.description, self.guideway.clone(), Some(nominal_loads_n))
+        let mut model = VehicleModel::assemble(
+            &self.description,
+            self.guideway.clone(),
+            self.frame.clone(),
+            Some(nominal_loads_n),
+        )?;
+        model.clearance = self.clearance.clone();
+        Ok(model)
+    }
+
+    /// Sets the clearance envelope checked on a route (default
+    /// [`crate::ClearanceEnvelope::default_car_body`]).
+    pub fn set_clearance_envelope(&mut self, envelope: crate::ClearanceEnvelope) {
+        self.clearance = envelope;
+    }
+
+    /// The moving frame on a route (`None` on straight track at constant speed).
+    pub fn frame(&self) -> Option<&FrameMotion> {
+        self.frame.as_deref()
+    }
+
+    /// The nominal state with every body placed on the route's design geometry at t = 0: each
+    /// body takes the position and orientation of the cross-section at its own station (the
+    /// start of the equilibrium iteration; on straight track the nominal pose itself).
+    pub(crate) fn initial_state(&self) -> Vec<f64> {
+        let mbs = &self.system.mbs;
+        let mut y = mbs.initial_state();
+        let Some(frame) = &self.frame else {
+            return y;
+        };
+        let state = frame.state(0.0);
+        for body in &self.bodies {
+            let (p, _) = mbs.body_pose(&y, body.id);
+            let local = LocalTrack::at(frame.route(), &state, state.station_m + p.x);
+            let axes = Matrix3::from_columns(&[local.tangent, local.lateral, local.up]);
+            let rotation = nalgebra::Rotation3::from_matrix(&axes);
+            let position = local.point_m + axes * Vector3::new(0.0, p.y, p.z);
+            mbs.set_body_pose(
+                &mut y,
+                body.id,
+                position,
+                UnitQuaternion::from_rotation_matrix(&rotation),
+            );
+        }
+        y
     }
 
     fn assemble(
         description: &VehicleDescription,
         guideway: Arc<Guideway>,
+        frame: Option<Arc<FrameMotion>>,
         nominal_loads: NominalLoads<'_>,
     ) -> Result<VehicleModel, VehicleError> {
         let vehicle = &description.vehicle;
         let run = &description.run;
         let layout = &vehicle.bogie;
         let geometry = &layout.geometry;
-        let mut builder = SystemBuilder::<TyreContact>::new();
+        let mut builder = SystemBuilder::<VehicleElement>::new();
         builder.set_gravity(Vector3::new(0.0, 0.0, -STANDARD_GRAVITY_M_PER_S2));
         let mut bodies = Vec::new();
-        let mut add_body = |builder: &mut SystemBuilder<TyreContact>,
+        let mut inertias: Vec<(BodyId, f64, Matrix3<f64>, Vector3<f64>)> = Vec::new();
+        let mut add_body = |builder: &mut SystemBuilder<VehicleElement>,
                             name: String,
                             params: &BodyParams,
                             offset_x: f64|
          -> Result<BodyId, VehicleError> {
             let [x, y, z] = params.cg_m;
+            let inertia = Matrix3::from(params.inertia_tensor_kg_m2()).transpose();
+            let position = Vector3::new(x + offset_x, y, z);
             let id = builder.add_body(CoreBody {
                 name: name.clone(),
                 mass_kg: params.mass_kg,
-                inertia_kg_m2: Matrix3::from(params.inertia_tensor_kg_m2()).transpose(),
-                position_m: Vector3::new(x + offset_x, y, z),
+                inertia_kg_m2: inertia,
+                position_m: position,
                 orientation: UnitQuaternion::identity(),
             })?;
             bodies.push(BodyInfo { name, id });
+            inertias.push((id, params.mass_kg, inertia, position));
             Ok(id)
         };
         // The car body with the load case's passengers (docs/vehicle.md, "Load cases").
@@ -474,7 +541,7 @@ impl VehicleModel {
             UnitQuaternion::identity(),
         )?;
         let identity = UnitQuaternion::identity();
-        let marker = |builder: &mut SystemBuilder<TyreContact>,
+        let marker = |builder: &mut SystemBuilder<VehicleElement>,
                       body: BodyId,
                       name: &str,
                       point: Vector3<f64>|
@@ -487,16 +554,15 @@ impl VehicleModel {
         let holder_ground = marker(&mut builder, BodyId::GROUND, "traction_control.ground", cg)?;
         let holder_car = marker(&mut builder, car_body, "traction_control.car_body", cg)?;
         let tc = &vehicle.traction_control;
+        // On a route the speed controller drives the wheels instead (drive.rs): the holder is
+        // built without stiffness, so that element and marker order stay those of straight track.
+        let (k_holder, c_holder) =
+            if frame.is_some() { (0.0, 0.0) } else { (tc.stiffness_n_per_m, tc.damping_n_s_per_m) };
         let holder = builder.add_bushing(
             "traction_control",
             holder_ground,
             holder_car,
-            CoreBushing::linear(
-                [tc.stiffness_n_per_m, 0.0, 0.0],
-                [tc.damping_n_s_per_m, 0.0, 0.0],
-                [0.0; 3],
-                [0.0; 3],
-            ),
+            CoreBushing::linear([k_holder, 0.0, 0.0], [c_holder, 0.0, 0.0], [0.0; 3], [0.0; 3]),
         )?;
 
         // Air-spring static loads by the lever rule from the CG of car body + bolsters.
@@ -515,6 +581,9 @@ impl VehicleModel {
         let mut air_springs = Vec::new();
         let mut stops = Vec::new();
         let mut spin_initial = Vec::new();
+        // The leading bogie frame and its centre of gravity: where the speed controller senses
+        // the vehicle's position (drive.rs).
+        let mut front_frame: Option<(BodyId, Vector3<f64>)> = None;
         for bogie in BogiePosition::ALL {
             let b = bogie.name();
             let suspension = vehicle.suspension(bogie);
@@ -523,6 +592,10 @@ impl VehicleModel {
                 BogiePosition::Rear => -half_distance,
             };
             let frame = add_body(&mut builder, format!("{b}.frame"), &layout.frame, xb)?;
+            if bogie == BogiePosition::Front {
+                front_frame =
+                    Some((frame, Vector3::new(xb, 0.0, 0.0) + Vector3::from(layout.frame.cg_m)));
+            }
             let bolster = add_body(&mut builder, format!("{b}.bolster"), &layout.bolster, xb)?;
             // The suspension beam: one per bogie, pinned on the centreline and spanning both
             // air springs, so their static loads balance about the pin (docs/vehicle.md).
@@ -787,6 +860,18 @@ impl VehicleModel {
             }
         }
         let spins = builder.add_extra_states(&spin_initial);
+        // On a route: the speed controller's states (motor force, lag integral), after the spins.
+        let total_mass_kg: f64 = inertias.iter().map(|b| b.1).sum();
+        let n_driving = pending.iter().filter(|t| t.info.kind == WheelKind::Driving).count();
+        let drive_states = frame.as_ref().map(|frame| {
+            let controller_probe = frame.state(0.0);
+            let g = controller_probe.grade;
+            let feed_forward = total_mass_kg
+                * (controller_probe.acceleration_m_per_s2
+                    + STANDARD_GRAVITY_M_PER_S2 * g / (1.0 + g * g).sqrt());
+            let states = builder.add_extra_states(&[feed_forward, 0.0]);
+            (states.index(0), states.index(1))
+        });
         let mut tyres = Vec::with_capacity(pending.len());
         let mut bogie_tyres: [Vec<usize>; 2] = [Vec::new(), Vec::new()];
         for (k, tyre) in pending.into_iter().enumerate() {
@@ -810,8 +895,21 @@ impl VehicleModel {
                 wall_half_width_m: vehicle.guideway.wall_half_width_m,
                 axial_slip_force: tyre.axial_slip_force,
                 guideway: guideway.clone(),
+                frame: frame.clone(),
+                drive: match (drive_states, info.kind) {
+                    (Some((force_state, _)), WheelKind::Driving) => {
+                        Some(DriveLink { force_state, share: 1.0 / n_driving as f64 })
+                    }
+                    _ => None,
+                },
+                rolling_resistance: if frame.is_some() {
+                    tyre_params_of(vehicle, &info).rolling_resistance
+                } else {
+                    0.0
+                },
             };
-            info.element = builder.add_user_element(&info.name, TyreContact::new(spec))?;
+            info.element = builder
+                .add_user_element(&info.name, VehicleElement::Tyre(TyreContact::new(spec)))?;
             let bogie_idx = match info.bogie {
                 BogiePosition::Front => 0,
                 BogiePosition::Rear => 1,
@@ -820,6 +918,40 @@ impl VehicleModel {
                 bogie_tyres[bogie_idx].push(k);
             }
             tyres.push(info);
+        }
+        // On a route: the moving frame's inertia loads on every body (frame.rs), after the
+        // tyres so that user element k < 24 is tyre k.
+        if let Some(frame) = &frame {
+            for (id, mass_kg, inertia, position) in &inertias {
+                let name = format!("{}.frame_inertia", builder_body_name(&bodies, *id));
+                let centre = marker(&mut builder, *id, &format!("{name}.centre"), *position)?;
+                builder.add_user_element(
+                    &name,
+                    VehicleElement::Frame(FrameInertia::new(
+                        ground,
+                        centre,
+                        *mass_kg,
+                        *inertia,
+                        frame.clone(),
+                    )),
+                )?;
+            }
+        }
+        if let (Some(frame), Some(states)) = (&frame, drive_states) {
+            let (front, cg) = front_frame.expect("invariant: the vehicle has a front bogie");
+            let sensed = (
+                marker(&mut builder, BodyId::GROUND, "speed_controller.ground", cg)?,
+                marker(&mut builder, front, "speed_controller.front_frame", cg)?,
+            );
+            builder.add_user_element(
+                "speed_controller",
+                VehicleElement::Drive(DriveController::new(
+                    sensed,
+                    frame.clone(),
+                    total_mass_kg,
+                    states,
+                )),
+            )?;
         }
         let mbs = builder.build()?;
         let sensors = &vehicle.sensors;
@@ -845,6 +977,8 @@ impl VehicleModel {
             stops,
             car_body,
             sensors_body_m,
+            frame,
+            clearance: crate::run::ClearanceEnvelope::default_car_body(),
         })
     }
 
@@ -915,11 +1049,26 @@ impl VehicleModel {
     /// The contact state of tyre `k` (index into [`VehicleModel::tyres`]) in state `y`.
     pub fn tyre_state(&self, k: usize, time_s: f64, y: &[f64]) -> ContactState {
         let mbs = &self.system.mbs;
-        let contact = &mbs.user_elements()[k];
+        let contact = mbs.user_elements()[k].tyre();
         let wheel = mbs.marker_kinematics(y, contact.wheel_marker());
         let spin = y[mbs.extra_state_offset() + contact.spin_state()];
         contact.state(time_s, &wheel, spin)
     }
+}
+
+/// Moving-frame x of the leading wheel at t = 0, m (where the guideway must start ahead of).
+fn leading_wheel_x_m(description: &VehicleDescription) -> f64 {
+    let geometry = &description.vehicle.bogie.geometry;
+    let half_distance = 0.5 * description.vehicle.bogie.centre_distance_m;
+    half_distance
+        + geometry.guide_wheel_x_m.max(geometry.stable_wheel_x_m).max(
+            description.vehicle.bogie.gearbox.cg_m[0]
+                + description.vehicle.front.driving_wheel.radius_m,
+        )
+}
+
+fn builder_body_name(bodies: &[BodyInfo], id: BodyId) -> &str {
+    bodies.iter().find(|b| b.id == id).map_or("body", |b| b.name.as_str())
 }
 
 fn bogie_sign(bogie: BogiePosition) -> f64 {

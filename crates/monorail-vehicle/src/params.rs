@@ -229,6 +229,10 @@ pub struct TyreParams {
     pub rated_load_n: f64,
     /// Largest admissible radial deflection, m (rim or run-flat contact beyond it).
     pub max_deflection_m: f64,
+    /// Rolling-resistance coefficient f_r (rolling-resistance force / radial load), used on a
+    /// route (docs/method.md §1.7); straight-track runs keep the paper's model without it.
+    #[serde(default)]
+    pub rolling_resistance: f64,
     /// Radial preload against the side wall at the nominal (centred) pose, N. Required for guide
     /// and stable wheels (their mounting is set so that this preload results); not allowed for
     /// driving wheels, whose load is the vehicle's weight.
@@ -1143,6 +1147,13 @@ fn validate_tyre(prefix: &str, tyre: &TyreParams) -> Result<(), VehicleError> {
         positive(&format!("{prefix}.{name}"), value)?;
     }
     non_negative(&format!("{prefix}.cr_n_s_per_m"), tyre.cr_n_s_per_m)?;
+    if !(tyre.rolling_resistance.is_finite() && (0.0..0.1).contains(&tyre.rolling_resistance)) {
+        return Err(invalid(
+            &format!("{prefix}.rolling_resistance"),
+            tyre.rolling_resistance,
+            "must be in [0, 0.1) (pneumatic tyres on a hard surface: about 0.01)",
+        ));
+    }
     if tyre.mu_dynamic > tyre.mu_static {
         return Err(invalid(
             &format!("{prefix}.mu_dynamic"),

@@ -18,9 +18,12 @@
 
 use nalgebra::{UnitQuaternion, Vector3};
 
-use crate::contact::{TyreContact, TyreSample};
+use crate::contact::TyreSample;
+use std::sync::Arc;
+
 use crate::equilibrium::Equilibrium;
 use crate::error::VehicleError;
+use crate::frame::{FrameMotion, LocalTrack, VehicleElement};
 use crate::model::{Capture, ComponentInfo, TranslationalSpring, VehicleModel, VehicleSystem};
 use crate::model::{StopInfo, WheelKind};
 use crate::params::{IntegratorChoice, LoadCase, VehicleDescription};
@@ -131,6 +134,70 @@ pub struct BodySeries {
     pub yaw_rad: Vec<f64>,
 }
 
+/// The curving record of a run on a route: where the frame is and how the car body sits in
+/// the track (docs/vehicle.md, "Curves").
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct CurvingSeries {
+    /// Reference station s₀ of the frame origin, m.
+    pub station_m: Vec<f64>,
+    /// Horizontal speed ṡ₀, m/s.
+    pub speed_m_per_s: Vec<f64>,
+    /// Curvature κ(s₀), 1/m (+ left).
+    pub curvature_per_m: Vec<f64>,
+    /// Cant φ(s₀), rad.
+    pub cant_rad: Vec<f64>,
+    /// Grade g(s₀).
+    pub grade: Vec<f64>,
+    /// Car-body roll about the frame's x axis, rad (rotation-matrix roll).
+    pub car_body_roll_rad: Vec<f64>,
+    /// Swing of the car body relative to the track cross-section, rad (roll + cant; negative
+    /// outward on a left curve).
+    pub swing_rad: Vec<f64>,
+    /// Uncompensated lateral acceleration in the track plane v²κ cos φ − g sin φ, m/s².
+    pub uncompensated_lateral_m_per_s2: Vec<f64>,
+    /// Smallest lateral margin of the envelope points to the clearance envelope, m (< 0:
+    /// outside).
+    pub clearance_margin_m: Vec<f64>,
+    /// Total motor force at the driving wheels' treads, N (+ driving, − braking; docs/method.md
+    /// §1.7).
+    pub motor_force_n: Vec<f64>,
+    /// Lag of the car body's centre of gravity behind its place in the moving frame, m
+    /// (+ ahead).
+    pub car_body_lag_m: Vec<f64>,
+    /// Half-width of the clearance envelope, m.
+    pub envelope_half_width_m: f64,
+    /// The car-body points checked against it, vehicle coordinates at the nominal pose, m.
+    pub envelope_points_m: Vec<[f64; 3]>,
+}
+
+/// The clearance envelope: car-body points (vehicle coordinates at the nominal pose) that
+/// must stay within `half_width_m` of the track centreline, laterally in the cross-section.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClearanceEnvelope {
+    /// Lateral half-width of the envelope from the centreline, m.
+    pub half_width_m: f64,
+    /// Car-body points checked, m.
+    pub points_m: Vec<[f64; 3]>,
+}
+
+impl ClearanceEnvelope {
+    /// The default: the eight corners of a 15 × 2.5 m car body at floor and roof level
+    /// (z = −3.65 m, −0.95 m), and the two mid-length bottom edges, within 2.0 m.
+    pub fn default_car_body() -> ClearanceEnvelope {
+        let mut points_m = Vec::new();
+        for x in [7.5, -7.5] {
+            for y in [1.25, -1.25] {
+                for z in [-3.65, -0.95] {
+                    points_m.push([x, y, z]);
+                }
+            }
+        }
+        points_m.push([0.0, 1.25, -3.65]);
+        points_m.push([0.0, -1.25, -3.65]);
+        ClearanceEnvelope { half_width_m: 2.0, points_m }
+    }
+}
+
 /// Work counters of a run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct RunStats {
@@ -161,6 +228,8 @@ pub struct RunOutput {
     pub stops: Vec<StopSeries>,
     /// The 11 bodies, in [`VehicleModel::bodies`] order.
     pub bodies: Vec<BodySeries>,
+    /// On a route: the curving record (`None` on straight track).
+    pub curving: Option<CurvingSeries>,
     /// The load case the run carried.
     pub load_case: LoadCase,
     /// The static equilibrium the run started from.
@@ -333,11 +402,24 @@ struct Recorder {
     air_springs: Vec<ComponentSeries>,
     bodies: Vec<BodySeries>,
     output_rate_hz: f64,
+    curving: Option<CurvingRecorder>,
+}
+
+/// What the recorder needs on a route.
+struct CurvingRecorder {
+    frame: Arc<FrameMotion>,
+    /// State index of the motor force (`None` without a speed controller).
+    motor_force_index: Option<usize>,
+    /// The car body's nominal longitudinal position in the frame, m.
+    nominal_x_m: f64,
+    /// Envelope points relative to the car-body centre of gravity, body axes.
+    points_body_m: Vec<Vector3<f64>>,
+    series: CurvingSeries,
 }
 
 fn component_force(
     springs: &[TranslationalSpring],
-    mbs: &MultibodySystem<TyreContact>,
+    mbs: &MultibodySystem<VehicleElement>,
     y: &[f64],
 ) -> Vector3<f64> {
     springs.iter().map(|s| s.force_n(mbs, y)).sum()
@@ -449,6 +531,38 @@ impl Recorder {
             air_springs,
             bodies,
             output_rate_hz,
+            curving: model.frame.as_ref().map(|frame| {
+                let envelope = &model.clearance;
+                let cg = mbs.body_pose(&mbs.initial_state(), model.car_body).0;
+                CurvingRecorder {
+                    frame: frame.clone(),
+                    motor_force_index: mbs.user_elements().iter().find_map(|e| match e {
+                        VehicleElement::Drive(d) => Some(mbs.extra_state_offset() + d.states().0),
+                        _ => None,
+                    }),
+                    nominal_x_m: cg.x,
+                    points_body_m: envelope
+                        .points_m
+                        .iter()
+                        .map(|p| Vector3::from(*p) - cg)
+                        .collect(),
+                    series: CurvingSeries {
+                        station_m: series(),
+                        speed_m_per_s: series(),
+                        curvature_per_m: series(),
+                        cant_rad: series(),
+                        grade: series(),
+                        car_body_roll_rad: series(),
+                        swing_rad: series(),
+                        uncompensated_lateral_m_per_s2: series(),
+                        clearance_margin_m: series(),
+                        motor_force_n: series(),
+                        car_body_lag_m: series(),
+                        envelope_half_width_m: envelope.half_width_m,
+                        envelope_points_m: envelope.points_m.clone(),
+                    },
+                }
+            }),
         }
     }
 
@@ -464,6 +578,7 @@ impl Recorder {
             sys.mbs.rhs(time_s, &state, &mut self.scratch_derivative);
             sys.capture.derivative.copy_from_slice(&self.scratch_derivative);
             for (sample, contact) in sys.capture.tyres.iter_mut().zip(sys.mbs.user_elements()) {
+                let contact = contact.tyre();
                 *sample = contact.last_sample();
             }
             sys.capture.state = state;
@@ -479,9 +594,28 @@ impl Recorder {
         let rotation = orientation.to_rotation_matrix().into_inner();
         let alpha = rotation * alpha_body;
         let omega = rotation * omega_body;
+        // On a route the derivative is the acceleration relative to the moving frame; the
+        // floor accelerometer reads the absolute one (frame.rs: transport, Euler, centrifugal
+        // and Coriolis terms at the sensor point).
+        let transport = self.curving.as_ref().map(|c| {
+            let f = c.frame.state(capture.time_s);
+            let (p, _) = mbs.body_pose(&capture.state, self.car_body);
+            let (v, _) = mbs.body_velocity(&capture.state, self.car_body);
+            (f, p, v)
+        });
         for (k, sensor) in self.sensors.iter_mut().enumerate() {
             let r = rotation * self.sensors_body_m[k];
-            let a_point = acceleration + alpha.cross(&r) + omega.cross(&omega.cross(&r));
+            let mut a_point = acceleration + alpha.cross(&r) + omega.cross(&omega.cross(&r));
+            if let Some((f, p, v)) = &transport {
+                let (w, w_dot) = (f.yaw_rate_rad_per_s, f.yaw_acceleration_rad_per_s2);
+                let (rp, vp) = (p + r, v + omega.cross(&r));
+                a_point += Vector3::from(f.origin_acceleration_m_per_s2)
+                    + Vector3::new(
+                        -w_dot * rp.y - w * w * rp.x - 2.0 * w * vp.y,
+                        w_dot * rp.x - w * w * rp.y + 2.0 * w * vp.x,
+                        0.0,
+                    );
+            }
             let reading = rotation.tr_mul(&(a_point - self.gravity)) - self.static_reading_body;
             sensor.lateral_m_per_s2.push(reading.y);
             sensor.vertical_m_per_s2.push(reading.z);
@@ -511,10 +645,49 @@ impl Recorder {
             air_springs: self.air_springs,
             stops: self.stops,
             bodies: self.bodies,
+            curving: self.curving.map(|c| c.series),
             load_case: self.load_case,
             equilibrium,
             stats,
         }
+    }
+}
+
+impl CurvingRecorder {
+    fn record(
+        &mut self,
+        mbs: &MultibodySystem<VehicleElement>,
+        car_body: BodyId,
+        time_s: f64,
+        y: &[f64],
+    ) {
+        let f = self.frame.state(time_s);
+        let (p, q) = mbs.body_pose(y, car_body);
+        let rotation = q.to_rotation_matrix().into_inner();
+        let roll = rotation[(2, 1)].atan2(rotation[(2, 2)]);
+        let series = &mut self.series;
+        series.station_m.push(f.station_m);
+        series.speed_m_per_s.push(f.speed_m_per_s);
+        series.curvature_per_m.push(f.curvature_per_m);
+        series.cant_rad.push(f.cant_rad);
+        series.grade.push(f.grade);
+        series.car_body_roll_rad.push(roll);
+        series.swing_rad.push(roll + f.cant_rad);
+        let (sp, cp) = f.cant_rad.sin_cos();
+        series.uncompensated_lateral_m_per_s2.push(
+            f.speed_m_per_s * f.speed_m_per_s * f.curvature_per_m * cp
+                - monorail_dynamics::STANDARD_GRAVITY_M_PER_S2 * sp,
+        );
+        let mut margin = f64::INFINITY;
+        for point in &self.points_body_m {
+            let position = p + rotation * point;
+            let local = LocalTrack::at(self.frame.route(), &f, f.station_m + position.x);
+            let offset = (position - local.point_m).dot(&local.lateral);
+            margin = margin.min(series.envelope_half_width_m - offset.abs());
+        }
+        series.clearance_margin_m.push(margin);
+        series.motor_force_n.push(self.motor_force_index.map_or(f64::NAN, |i| y[i]));
+        series.car_body_lag_m.push(p.x - self.nominal_x_m);
     }
 }
 
@@ -554,6 +727,9 @@ impl Sink<VehicleSystem> for Recorder {
             series.roll_rad.push(rot.x);
             series.pitch_rad.push(rot.y);
             series.yaw_rad.push(rot.z);
+        }
+        if let Some(curving) = &mut self.curving {
+            curving.record(mbs, self.car_body, time_s, y);
         }
         let capture = &mut sys.capture;
         capture.state.copy_from_slice(y);

@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use crate::model::WheelKind;
 use crate::params::LoadCase;
-use crate::run::RunOutput;
+use crate::run::{CurvingSeries, RunOutput};
 
 /// One tyre over the recorded part of a run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -84,6 +84,53 @@ pub struct StopSummary {
     pub peak_force_n: f64,
 }
 
+/// The curving figures of a run on a route (docs/vehicle.md, "Curves"); all over the recorded
+/// part.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CurvingSummary {
+    /// Largest |swing| of the car body relative to the track cross-section, rad.
+    pub max_abs_swing_rad: f64,
+    /// Root mean square of the swing, rad.
+    pub rms_swing_rad: f64,
+    /// Largest |uncompensated lateral acceleration| in the track plane, m/s².
+    pub max_abs_uncompensated_lateral_m_per_s2: f64,
+    /// Largest radial load of any guide wheel, N.
+    pub guide_peak_radial_force_n: f64,
+    /// Largest r.m.s. radial load of any guide wheel, N.
+    pub guide_rms_radial_force_n: f64,
+    /// Largest contact-loss fraction of any guide wheel, 0–1.
+    pub guide_contact_loss_fraction: f64,
+    /// Largest radial load of any stable wheel, N.
+    pub stable_peak_radial_force_n: f64,
+    /// Largest r.m.s. radial load of any stable wheel, N.
+    pub stable_rms_radial_force_n: f64,
+    /// Largest contact-loss fraction of any stable wheel, 0–1.
+    pub stable_contact_loss_fraction: f64,
+    /// Largest |slip angle| atan(s_y) of any running tyre, rad.
+    pub running_max_abs_slip_angle_rad: f64,
+    /// Largest r.m.s. slip angle of any running tyre, rad.
+    pub running_rms_slip_angle_rad: f64,
+    /// Frictional work of each running tyre, J: ∫(|F_x s_x| + |F_y s_y|)·V dt, the sliding
+    /// power of its forces (slip velocity s·V).
+    pub running_frictional_work_j: Vec<f64>,
+    /// Smallest clearance margin of the car body to the envelope, m (< 0: outside).
+    pub min_clearance_margin_m: f64,
+    /// Half-width of the envelope, m.
+    pub envelope_half_width_m: f64,
+    /// Largest |curvature| met, 1/m.
+    pub max_abs_curvature_per_m: f64,
+    /// Stations covered by the recorded part, m (first, last).
+    pub station_range_m: [f64; 2],
+    /// Speed of the schedule over the recorded part, m/s (smallest, largest).
+    pub speed_range_m_per_s: [f64; 2],
+    /// Grade at the car centre over the recorded part (smallest, largest).
+    pub grade_range: [f64; 2],
+    /// Total motor force at the treads, N (most braking, most driving).
+    pub motor_force_range_n: [f64; 2],
+    /// Largest |lag| of the car body behind its schedule, m.
+    pub max_abs_car_body_lag_m: f64,
+}
+
 /// The summary of one run (see the module docs).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RunSummary {
@@ -96,6 +143,9 @@ pub struct RunSummary {
     pub air_springs: Vec<AirSpringSummary>,
     /// The 12 stops.
     pub stops: Vec<StopSummary>,
+    /// On a route: the curving figures (`None` on straight track).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub curving: Option<CurvingSummary>,
 }
 
 fn serialize_load_case<S: serde::Serializer>(case: &LoadCase, s: S) -> Result<S::Ok, S::Error> {
@@ -121,7 +171,7 @@ impl RunSummary {
     /// Summarises `out`.
     pub fn from_run(out: &RunOutput) -> RunSummary {
         let n = out.time_s.len().max(1) as f64;
-        let tyres = out
+        let tyres: Vec<TyreSummary> = out
             .tyres
             .iter()
             .map(|t| TyreSummary {
@@ -171,7 +221,8 @@ impl RunSummary {
                 }
             })
             .collect();
-        RunSummary { load_case: out.load_case, tyres, air_springs, stops }
+        let curving = out.curving.as_ref().map(|c| curving_summary(out, c, &tyres));
+        RunSummary { load_case: out.load_case, tyres, air_springs, stops, curving }
     }
 
     /// The tyres of one kind.
@@ -198,4 +249,62 @@ impl RunSummary {
     pub fn stops_touched(&self) -> impl Iterator<Item = &StopSummary> {
         self.stops.iter().filter(|s| s.first_contact_time_s.is_some())
     }
+}
+
+fn curving_summary(out: &RunOutput, c: &CurvingSeries, tyres: &[TyreSummary]) -> CurvingSummary {
+    let max_abs = |v: &[f64]| v.iter().map(|x| x.abs()).fold(0.0, f64::max);
+    let of_kind = |kind: WheelKind, pick: fn(&TyreSummary) -> f64| {
+        tyres.iter().filter(|t| t.kind == kind).map(pick).fold(0.0, f64::max)
+    };
+    let dt = 1.0 / out.output_rate_hz;
+    let mut slip_max: f64 = 0.0;
+    let mut slip_rms: f64 = 0.0;
+    let mut work = Vec::new();
+    for t in out.tyres.iter().filter(|t| t.kind == WheelKind::Driving) {
+        let angles: Vec<f64> = t.sy.iter().map(|s| s.atan()).collect();
+        slip_max = slip_max.max(max_abs(&angles));
+        slip_rms = slip_rms.max(rms(&angles));
+        let w: f64 = (0..t.sx.len())
+            .map(|k| (t.rolling_force_n[k] * t.sx[k]).abs() + (t.axial_force_n[k] * t.sy[k]).abs())
+            .zip(&c.speed_m_per_s)
+            .map(|(p, v)| p * v * dt)
+            .sum();
+        work.push(w);
+    }
+    CurvingSummary {
+        max_abs_swing_rad: max_abs(&c.swing_rad),
+        rms_swing_rad: rms(&c.swing_rad),
+        max_abs_uncompensated_lateral_m_per_s2: max_abs(&c.uncompensated_lateral_m_per_s2),
+        guide_peak_radial_force_n: of_kind(WheelKind::Guide, |t| t.peak_radial_force_n),
+        guide_rms_radial_force_n: of_kind(WheelKind::Guide, |t| t.rms_radial_force_n),
+        guide_contact_loss_fraction: of_kind(WheelKind::Guide, |t| t.contact_loss_fraction),
+        stable_peak_radial_force_n: of_kind(WheelKind::Stable, |t| t.peak_radial_force_n),
+        stable_rms_radial_force_n: of_kind(WheelKind::Stable, |t| t.rms_radial_force_n),
+        stable_contact_loss_fraction: of_kind(WheelKind::Stable, |t| t.contact_loss_fraction),
+        running_max_abs_slip_angle_rad: slip_max,
+        running_rms_slip_angle_rad: slip_rms,
+        running_frictional_work_j: work,
+        min_clearance_margin_m: c.clearance_margin_m.iter().copied().fold(f64::INFINITY, f64::min),
+        envelope_half_width_m: c.envelope_half_width_m,
+        max_abs_curvature_per_m: max_abs(&c.curvature_per_m),
+        station_range_m: [
+            c.station_m.first().copied().unwrap_or(f64::NAN),
+            c.station_m.last().copied().unwrap_or(f64::NAN),
+        ],
+        speed_range_m_per_s: range(&c.speed_m_per_s),
+        grade_range: range(&c.grade),
+        motor_force_range_n: range(&c.motor_force_n),
+        max_abs_car_body_lag_m: max_abs(&c.car_body_lag_m),
+    }
+}
+
+/// (smallest, largest) of `v` (NaN, NaN when empty).
+fn range(v: &[f64]) -> [f64; 2] {
+    if v.is_empty() {
+        return [f64::NAN; 2];
+    }
+    [
+        v.iter().copied().fold(f64::INFINITY, f64::min),
+        v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+    ]
 }

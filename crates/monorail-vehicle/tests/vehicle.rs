@@ -696,7 +696,7 @@ fn tyre_law_options_are_honoured() {
     // Load-proportional C_α (docs/method.md §3.7) uses each tyre's static load as its nominal load,
     // so at equilibrium every tyre has exactly the cornering stiffness of the file.
     for (k, info) in model.tyres().iter().enumerate() {
-        let contact = &model.system().multibody().user_elements()[k];
+        let contact = model.system().multibody().user_elements()[k].tyre();
         let static_load = model.tyre_state(k, 0.0, &eq.state).forces.radial_force_n;
         let file_value = match info.kind {
             WheelKind::Driving => description.vehicle.front.driving_wheel.c_alpha_n_per_rad,
