@@ -16,8 +16,10 @@
 //! | Sperling index W | GB/T 5599-2019, Eqs. (22)–(24) | [`sperling_index`], [`ComfortAnalyser`] |
 //! | ISO 2631-1 weighted r.m.s. | Wk (vertical), Wd (lateral) | [`iso2631_weighted_rms`], [`IsoWeighting`] |
 //! | tyre wear index WI | Eqs. (25)–(26), N/m² | [`TyreRecord`] → [`TyreReport`] |
-//! | wheel noise level L | Eqs. (28)–(32), dB | [`TyreRecord`] → [`TyreReport`] |
-//! | elastic-component stress σ | Eq. (27), Pa | [`ComponentRecord`] → [`ComponentReport`] |
+//! | tread wear rate E′/(2πRH) | frictional energy per tread area per metre, N/m² | [`TyreReport`] |
+//! | wheel noise level L, acoustic pressure p_rms | Eqs. (28)–(32), dB, Pa | [`TyreRecord`] → [`TyreReport`] |
+//! | elastic-component stress σ: r.m.s., peak | Eq. (27), Pa | [`ComponentRecord`] → [`ComponentReport`] |
+//! | damage-equivalent stress range σ_eq | ASTM E1049-85 rainflow, Basquin, Miner; Pa | [`ComponentReport`], [`RainflowCounter`] |
 //! | all of a run | | [`MetricsWorkspace`], [`evaluate_run`] → [`PerformanceReport`] |
 //! | objective ob | Eqs. (33)–(37) | [`Objective::evaluate`] → [`ObjectiveReport`] |
 //!
@@ -73,13 +75,18 @@
 //!
 //! Stress (Eq. 27): per component, σ = √(mean |F − F_static|²)/A_s from the force vector
 //! (three components, any of them empty if not recorded), and the peak max|F − F_static|/A_s;
-//! the static force is the record's mean or a given vector ([`StaticForce`]).
+//! the static force is the record's mean or a given vector ([`StaticForce`]). Fatigue: the
+//! damage-equivalent stress range of the rainflow-counted force axes (ASTM E1049-85 §5.4.4) on
+//! a Basquin S–N curve of exponent m ([`FatigueParams`], default m = 5, f_eq = 1 Hz).
 //!
 //! # Objective (Eqs. 33–37)
 //!
-//! g₁ = (W_y + W_z)/(W_y0 + W_z0), g₂ = ΣWI_k/ΣWI_0k, g₃ = ΣL_k/ΣL_0k, g₄ = Σσ_k/Σσ_0k,
-//! ob = Σ wᵢgᵢ with wᵢ ≥ 0, Σwᵢ = 1 (default ¼ each). W_y, W_z are the largest indices over the
-//! sensor points by default ([`SensorAggregation`]). A run scores ob = 1 against itself.
+//! g₁ = (W_y + W_z)/(W_y0 + W_z0), g₂ … g₄ the wear, noise and stress totals over the baseline's
+//! in the chosen [`MetricForms`] — by default the tread wear rate, the acoustic energy ratio
+//! Σp²/Σp₀² = 10^(ΔL/10) and the damage-equivalent stress; [`MetricForms::paper`] gives the
+//! paper's ΣWI_k, ΣL_k (dB) and Σσ_k (r.m.s.) —, ob = Σ wᵢgᵢ with wᵢ ≥ 0, Σwᵢ = 1 (default ¼
+//! each). W_y, W_z are the largest indices over the sensor points by default
+//! ([`SensorAggregation`]). A run scores ob = 1 against itself.
 //!
 //! # Performance
 //!
@@ -135,6 +142,7 @@
 
 mod comfort;
 mod error;
+mod fatigue;
 mod iso2631;
 mod lanes;
 mod noise;
@@ -149,8 +157,9 @@ mod tyres;
 pub use crate::{
     comfort::{ComfortAnalyser, iso2631_weighted_rms, sperling_index},
     error::{MetricsError, RecordId},
+    fatigue::{FatigueParams, RainflowCounter, RainflowCycle},
     iso2631::IsoWeighting,
-    objective::{Objective, ObjectiveReport},
+    objective::{MetricForms, NoiseForm, Objective, ObjectiveReport, StressForm, WearForm},
     record::{AccelerationRecord, AccelerationUnit, STANDARD_GRAVITY_M_PER_S2},
     report::{
         MetricTotals, MetricsConfig, MetricsWorkspace, PerformanceReport, RunRecord,

@@ -4,6 +4,7 @@
 use crate::{
     comfort::ComfortAnalyser,
     error::MetricsError,
+    fatigue::{FatigueParams, RainflowCounter},
     sperling::{SperlingConfig, SperlingRating},
     stress::{ComponentRecord, ComponentReport, component_stress},
     tyres::{AirParams, TyreRecord, TyreReport, TyreScratch, tyre_metrics},
@@ -56,16 +57,20 @@ pub struct MetricsConfig {
     pub sensor_aggregation: SensorAggregation,
     /// Air for the noise model.
     pub air: AirParams,
+    /// S–N curve of the damage-equivalent stress.
+    #[serde(default = "FatigueParams::project_default")]
+    pub fatigue: FatigueParams,
 }
 
 impl MetricsConfig {
     /// The project's defaults: [`SperlingConfig::gbt_5599_2019`], the largest index over the
-    /// sensor points, [`AirParams::standard`].
+    /// sensor points, [`AirParams::standard`], [`FatigueParams::project_default`].
     pub fn project_default() -> Self {
         Self {
             sperling: SperlingConfig::gbt_5599_2019(),
             sensor_aggregation: SensorAggregation::Maximum,
             air: AirParams::standard(),
+            fatigue: FatigueParams::project_default(),
         }
     }
 }
@@ -106,17 +111,27 @@ impl SensorPointReport {
     }
 }
 
-/// The four totals the objective normalises (numerators of Eqs. 33–36).
+/// The totals the objective normalises: the numerators of Eqs. (33)–(36) in the paper's form
+/// and in the project's forms ([`crate::MetricForms`]).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MetricTotals {
     /// W_y + W_z (Eq. 33).
     pub sperling: f64,
-    /// Σ_k WI_k over the tyres, N/m² (Eq. 34).
+    /// Σ_k WI_k over the tyres, N/m² (Eq. 34, the paper's wear).
     pub wear_n_per_m2: f64,
-    /// Σ_k L_k over the tyres, dB (Eq. 35).
+    /// Σ_k L_k over the tyres, dB (Eq. 35, the paper's noise).
     pub noise_db: f64,
-    /// Σ_k σ_k over the elastic components, Pa (Eq. 36).
+    /// Σ_k σ_k (r.m.s.) over the elastic components, Pa (Eq. 36, the paper's stress).
     pub stress_pa: f64,
+    /// Σ_k of the tread wear rates E′_k/(2πR_kH_k) over the tyres, N/m² (J/m² per metre run).
+    pub tread_wear_rate_n_per_m2: f64,
+    /// Σ_k p²_rms,k over the tyres, Pa²: the acoustic energy of the tyres together (its ratio
+    /// to the baseline's is 10^(ΔL/10), ΔL the change of their energetic-sum level).
+    pub noise_energy_pa2: f64,
+    /// Σ_k of the peak stresses over the elastic components, Pa.
+    pub stress_peak_pa: f64,
+    /// Σ_k of the damage-equivalent stress ranges over the elastic components, Pa.
+    pub stress_damage_equivalent_pa: f64,
 }
 
 /// Every metric of one run (serde-serialisable).
@@ -156,6 +171,10 @@ impl PerformanceReport {
                 wear_n_per_m2: 0.0,
                 noise_db: 0.0,
                 stress_pa: 0.0,
+                tread_wear_rate_n_per_m2: 0.0,
+                noise_energy_pa2: 0.0,
+                stress_peak_pa: 0.0,
+                stress_damage_equivalent_pa: 0.0,
             },
         }
     }
@@ -170,6 +189,7 @@ pub struct MetricsWorkspace {
     comfort: ComfortAnalyser,
     tyre_scratch: TyreScratch,
     zeros: Vec<f64>,
+    rainflow: RainflowCounter,
     exact_noise: bool,
 }
 
@@ -181,6 +201,7 @@ impl MetricsWorkspace {
             comfort: ComfortAnalyser::new(&config.sperling)?,
             tyre_scratch: TyreScratch::default(),
             zeros: Vec::new(),
+            rainflow: RainflowCounter::new(),
             exact_noise: false,
         })
     }
@@ -261,13 +282,31 @@ impl MetricsWorkspace {
         }
         report.components.clear();
         for (component_idx, component) in run.components.iter().enumerate() {
-            report.components.push(component_stress(component, component_idx, &mut self.zeros)?);
+            report.components.push(component_stress(
+                component,
+                component_idx,
+                run.sample_rate_hz,
+                &self.config.fatigue,
+                &mut self.zeros,
+                &mut self.rainflow,
+            )?);
         }
+        let (tyres, components) = (&report.tyres, &report.components);
         report.totals = MetricTotals {
             sperling: report.lateral_sperling + report.vertical_sperling,
-            wear_n_per_m2: report.tyres.iter().map(|t| t.wear_index_n_per_m2).sum(),
-            noise_db: report.tyres.iter().map(|t| t.noise_level_db).sum(),
-            stress_pa: report.components.iter().map(|c| c.stress_rms_pa).sum(),
+            wear_n_per_m2: tyres.iter().map(|t| t.wear_index_n_per_m2).sum(),
+            noise_db: tyres.iter().map(|t| t.noise_level_db).sum(),
+            stress_pa: components.iter().map(|c| c.stress_rms_pa).sum(),
+            tread_wear_rate_n_per_m2: tyres.iter().map(|t| t.tread_wear_rate_n_per_m2).sum(),
+            noise_energy_pa2: tyres
+                .iter()
+                .map(|t| t.acoustic_pressure_rms_pa * t.acoustic_pressure_rms_pa)
+                .sum(),
+            stress_peak_pa: components.iter().map(|c| c.stress_peak_pa).sum(),
+            stress_damage_equivalent_pa: components
+                .iter()
+                .map(|c| c.stress_damage_equivalent_pa)
+                .sum(),
         };
         Ok(())
     }

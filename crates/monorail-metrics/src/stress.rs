@@ -7,9 +7,17 @@
 //! vector difference (rather than |F| − |F_static|) counts a lateral oscillation on top of a
 //! vertical preload at its full size; with `StaticForce::Mean`, σ_rms·A_s is
 //! √(var F_x + var F_y + var F_z), independent of the frame's orientation.
+//!
+//! Fatigue: the damage-equivalent stress range σ_eq (ASTM E1049-85 rainflow counting, Basquin
+//! S–N curve, Miner's rule; [`crate::FatigueParams`]). Each force axis is counted on its own and
+//! the three damage sums add (Miner's rule over independent damage processes):
+//! σ_eq = (Σ_axes Σᵢ nᵢ(ΔFᵢ/A_s)ᵐ / N_eq)^(1/m) with N_eq = f_eq·T, T the record's duration.
+//! A static offset does not change a range, so σ_eq needs no static force; the mean-stress
+//! effect (Goodman, Gerber) is not applied.
 
 use crate::{
     error::{MetricsError, RecordId},
+    fatigue::{FatigueParams, RainflowCounter},
     lanes::{self, LANES},
     record::{check_positive, locate_non_finite},
 };
@@ -89,13 +97,19 @@ pub struct ComponentReport {
     pub stress_rms_pa: f64,
     /// Peak dynamic stress max|F_d|/A_s, Pa.
     pub stress_peak_pa: f64,
+    /// Damage-equivalent stress range σ_eq at the equivalent frequency (module docs), Pa.
+    pub stress_damage_equivalent_pa: f64,
 }
 
-/// Stress of component `component_idx`; `zeros` is scratch for absent force components.
+/// Stress of component `component_idx` of a record sampled at `sample_rate_hz`; `zeros` is
+/// scratch for absent force components, `counter` the rainflow stack.
 pub(crate) fn component_stress(
     record: &ComponentRecord<'_>,
     component_idx: usize,
+    sample_rate_hz: f64,
+    fatigue: &FatigueParams,
     zeros: &mut Vec<f64>,
+    counter: &mut RainflowCounter,
 ) -> Result<ComponentReport, MetricsError> {
     let fields: [(&'static str, &[f64]); 3] = [
         ("force_x_n", record.force_x_n),
@@ -157,11 +171,23 @@ pub(crate) fn component_stress(
         max_sq = max_sq.max(r2);
     }
     let area = record.params.cross_section_area_m2;
+    let m = fatigue.basquin_exponent();
+    let damage_sum: f64 = [record.force_x_n, record.force_y_n, record.force_z_n]
+        .iter()
+        .filter(|s| !s.is_empty())
+        .map(|s| counter.damage_sum(s, m))
+        .sum();
+    // Ranges in N: divide the sum by A_sᵐ, i.e. the equivalent range by A_s.
+    let equivalent_force_n = fatigue.equivalent_range(damage_sum, n_f / sample_rate_hz);
     let report = ComponentReport {
         stress_rms_pa: (sum_sq / n_f).sqrt() / area,
         stress_peak_pa: max_sq.sqrt() / area,
+        stress_damage_equivalent_pa: equivalent_force_n / area,
     };
-    if !(report.stress_rms_pa.is_finite() && report.stress_peak_pa.is_finite()) {
+    if !(report.stress_rms_pa.is_finite()
+        && report.stress_peak_pa.is_finite()
+        && report.stress_damage_equivalent_pa.is_finite())
+    {
         for (field, samples) in fields {
             locate_non_finite(samples, RecordId::Component { component: component_idx, field })?;
         }

@@ -10,6 +10,22 @@
 //! F_y and s_y are along the tyre's axial direction (vertical for guide and stable wheels,
 //! docs/method.md §1.4).
 //!
+//! # Wear as a depth-wear rate (the project's default form)
+//! Dividing by the instantaneous contact area makes WI a contact *pressure* of frictional power:
+//! a softer tyre "wears less" because its patch grows, and the small side-wheel patches dominate
+//! any sum. What removes tread is the frictional energy (Archard, J. Appl. Phys. 24, 1953, in the
+//! energy form of Fouvry et al., Wear 255, 2003: worn volume ∝ dissipated energy), and it is spread over the whole
+//! tread, not the instantaneous patch. So, per tyre:
+//! - the frictional work per distance run E′ = (1/T)∫(|F_x s_x| + |F_y s_y|) dt, N = J/m: the
+//!   slip velocity is s·V, so |F s|·V is the frictional power and, at the constant running speed
+//!   V, its time mean over V is the energy per metre run;
+//! - the tread wear rate E′/(2πRH), N/m² = J/(m²·m): frictional energy per unit tread area per
+//!   metre run. Times the tread compound's energy wear coefficient (m³/J) it is the tread-depth
+//!   loss per metre run (m/m), the quantity that sets the tyre's life in kilometres.
+//!
+//! The records carry no speed, so E′ assumes the constant speed of the runs this crate is fed; a
+//! braking run's energy per metre would weight each instant by its speed.
+//!
 //! # Noise (Eqs. 28–32, docs/method.md §4.4)
 //! The paper derives a sound pressure from the adiabatic compression of air,
 //! p/p₀ = (V₀/V)^α (Eq. 28), α = 1.402, with p₀ = ρ₀c₀²/α (Eq. 30), so Eq. (31)'s
@@ -182,6 +198,11 @@ pub struct TyreRecord<'a> {
 pub struct TyreReport {
     /// Wear index WI of Eq. (25), time-averaged, N/m².
     pub wear_index_n_per_m2: f64,
+    /// Frictional work per distance run E′ = mean(|F_x s_x| + |F_y s_y|) in contact, N (J/m).
+    pub frictional_work_per_distance_n: f64,
+    /// Tread wear rate E′/(2πRH): frictional energy per unit tread area per metre run, N/m²
+    /// (module docs).
+    pub tread_wear_rate_n_per_m2: f64,
     /// Sound pressure level L of Eq. (32), dB re 2·10⁻⁵ Pa, floored at 0 dB.
     pub noise_level_db: f64,
     /// r.m.s. acoustic pressure (p − p̄), Pa.
@@ -292,6 +313,7 @@ pub(crate) fn tyre_metrics(
     let (delta, fx, fy, sx, sy) =
         (record.radial_deflection_m, record.fx_n, record.fy_n, record.sx, record.sy);
     let mut wear_lanes = [0.0; LANES];
+    let mut work_lanes = [0.0; LANES];
     let mut deflection_lanes = [0.0; LANES];
     let mut min_lanes = [f64::INFINITY; LANES];
     let mut max_lanes = [0.0; LANES];
@@ -311,29 +333,40 @@ pub(crate) fn tyre_metrics(
     for (((((d, fx), fy), sx), sy), chords) in chunks {
         for l in 0..LANES {
             let (wear, area) = wear_sample(radius, width, d[l], fx[l], sx[l], fy[l], sy[l]);
+            let work = (fx[l] * sx[l]).abs() + (fy[l] * sy[l]).abs();
             let a = area * inv_two_width;
             chords[l] = a;
             wear_lanes[l] += wear;
+            work_lanes[l] += if area > 0.0 { work } else { 0.0 };
             deflection_lanes[l] += d[l];
             min_lanes[l] = if a < min_lanes[l] { a } else { min_lanes[l] };
             max_lanes[l] = if a > max_lanes[l] { a } else { max_lanes[l] };
         }
     }
     let mut wear_sum = lanes::total(&wear_lanes);
+    let mut work_sum = lanes::total(&work_lanes);
     let mut deflection_sum = lanes::total(&deflection_lanes);
     let mut a_min = min_lanes.iter().copied().fold(f64::INFINITY, f64::min);
     let mut a_max = max_lanes.iter().copied().fold(0.0_f64, f64::max);
     for i in n - n % LANES..n {
         let (wear, area) = wear_sample(radius, width, delta[i], fx[i], sx[i], fy[i], sy[i]);
+        let work = (fx[i] * sx[i]).abs() + (fy[i] * sy[i]).abs();
         let a = area * inv_two_width;
         half_chords[i] = a;
         wear_sum += wear;
+        work_sum += if area > 0.0 { work } else { 0.0 };
         deflection_sum += delta[i];
         a_min = a_min.min(a);
         a_max = a_max.max(a);
     }
     let wear_index_n_per_m2 = wear_sum / n as f64;
-    if !(wear_index_n_per_m2.is_finite() && deflection_sum.is_finite()) {
+    let frictional_work_per_distance_n = work_sum / n as f64;
+    let tread_wear_rate_n_per_m2 =
+        frictional_work_per_distance_n / (std::f64::consts::TAU * radius * width);
+    if !(wear_index_n_per_m2.is_finite()
+        && frictional_work_per_distance_n.is_finite()
+        && deflection_sum.is_finite())
+    {
         for (field, samples) in fields {
             locate_non_finite(samples, RecordId::Tyre { tyre: tyre_idx, field })?;
         }
@@ -361,5 +394,11 @@ pub(crate) fn tyre_metrics(
     let noise_level_db = 20.0
         * (acoustic_pressure_rms_pa.max(REFERENCE_SOUND_PRESSURE_PA) / REFERENCE_SOUND_PRESSURE_PA)
             .log10();
-    Ok(TyreReport { wear_index_n_per_m2, noise_level_db, acoustic_pressure_rms_pa })
+    Ok(TyreReport {
+        wear_index_n_per_m2,
+        frictional_work_per_distance_n,
+        tread_wear_rate_n_per_m2,
+        noise_level_db,
+        acoustic_pressure_rms_pa,
+    })
 }

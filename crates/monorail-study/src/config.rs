@@ -14,10 +14,14 @@ use std::{
 };
 
 use monorail_anneal as anneal;
-use monorail_vehicle::{ParamId, ParameterCatalogue};
+use monorail_metrics::MetricForms;
+use monorail_vehicle::{LoadCase, ParamId, ParameterCatalogue};
 use serde::{Deserialize, Serialize};
 
-use crate::error::ConfigError;
+use crate::{
+    error::ConfigError,
+    objective::{ConstraintSettings, Scenario, TIED_PREFIX},
+};
 
 /// The default configuration (the `quick` preset), compiled in: `data/optimise.toml`.
 pub const QUICK_TOML: &str = include_str!("../data/optimise.toml");
@@ -28,20 +32,26 @@ pub const QUICK_TOML: &str = include_str!("../data/optimise.toml");
 pub enum PresetName {
     /// `data/optimise.toml`: sized to finish in minutes on a 2-core machine.
     Quick,
-    /// The paper's schedule: Sobol (N = 128) over all 34 parameters, top 14, T_i = 100, T_e = 0.01,
-    /// C_l = 0.9, L_k = 100, n = 5 (docs/method.md §6.8), on the vehicle file's full run.
+    /// The paper's method: its objective ([`ObjectiveConfig::paper`]: one run, the paper's
+    /// metric forms, untied bogies, no constraints) and its schedule: Sobol (N = 128) over all 34
+    /// parameters, top 14, T_i = 100, T_e = 0.01, C_l = 0.9, L_k = 100, n = 5 (docs/method.md
+    /// §6.8), on the vehicle file's full run.
     Paper,
+    /// The quick schedule on the paper's objective: Sobol (N = 64) over the 34 parameters, top
+    /// 14, 12 s runs — the default run before the duty cycle and the constraints, reproduced.
+    QuickPaper,
 }
 
 impl PresetName {
     /// Every preset, in the order the documentation lists them.
-    pub const ALL: [PresetName; 2] = [PresetName::Quick, PresetName::Paper];
+    pub const ALL: [PresetName; 3] = [PresetName::Quick, PresetName::Paper, PresetName::QuickPaper];
 
     /// The name used in files and on the command line.
     pub fn name(self) -> &'static str {
         match self {
             PresetName::Quick => "quick",
             PresetName::Paper => "paper",
+            PresetName::QuickPaper => "quick_paper",
         }
     }
 }
@@ -51,7 +61,10 @@ impl std::str::FromStr for PresetName {
 
     fn from_str(text: &str) -> Result<Self, ConfigError> {
         PresetName::ALL.into_iter().find(|p| p.name() == text).ok_or_else(|| {
-            ConfigError::field("preset", format!("unknown preset `{text}` (quick or paper)"))
+            ConfigError::field(
+                "preset",
+                format!("unknown preset `{text}` (quick, paper or quick_paper)"),
+            )
         })
     }
 }
@@ -189,13 +202,23 @@ pub struct SimulationConfig {
     pub track_seeds: Vec<u64>,
 }
 
-/// `[objective]`: Eq. (37).
+/// `[objective]`: Eq. (37), the metric forms, the design variables and the duty cycle.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ObjectiveConfig {
     /// w₁ Sperling, w₂ wear, w₃ noise, w₄ stress.
     pub weights: [f64; 4],
     /// Sensor point(s) giving W_y, W_z.
     pub sensor_aggregation: SensorChoice,
+    /// `[objective.metrics]`: which totals g₂…g₄ compare.
+    pub metrics: MetricForms,
+    /// Basquin exponent m of the damage-equivalent stress.
+    pub basquin_exponent: f64,
+    /// Front and rear bogie parameters tied (17 design variables) or free (34).
+    pub symmetric_bogies: bool,
+    /// `[[objective.scenarios]]`: the duty cycle (empty: the `[simulation]` run alone).
+    pub scenarios: Vec<Scenario>,
+    /// Track seeds of the hold-out check of the best design (empty: no check).
+    pub holdout_seeds: Vec<u64>,
 }
 
 /// Upper limits on the largest static radial deflection of each wheel kind at equilibrium, m
@@ -225,10 +248,44 @@ impl DeflectionLimits {
 
 /// `[constraints]`: feasibility limits the annealing enforces (the Sobol step analyses the
 /// unconstrained model). A trial point outside them is invalid, like a diverging run.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ConstraintsConfig {
-    /// `[constraints.max_static_deflection_m]`.
+    /// The constraints of the vehicle description (tyre ratings, stops) and the limits below
+    /// on (the default) or off.
+    pub enabled: bool,
+    /// Load case of the static running-tyre deflection check.
+    pub static_load_case: LoadCase,
+    /// Largest fraction of the recorded time a guide or stable wheel may be off its wall.
+    pub max_side_wheel_contact_loss: f64,
+    /// Smallest damping ratio of a car-body suspension mode.
+    pub min_car_body_damping_ratio: f64,
+    /// `[constraints.max_static_deflection_m]`: absolute limits at the base load case.
+    #[serde(default)]
     pub max_static_deflection_m: DeflectionLimits,
+}
+
+impl Default for ConstraintsConfig {
+    fn default() -> Self {
+        let d = ConstraintSettings::project_default();
+        Self {
+            enabled: false,
+            static_load_case: d.static_load_case,
+            max_side_wheel_contact_loss: d.max_side_wheel_contact_loss,
+            min_car_body_damping_ratio: d.min_car_body_damping_ratio,
+            max_static_deflection_m: DeflectionLimits::default(),
+        }
+    }
+}
+
+impl ConstraintsConfig {
+    /// The settings of the objective (None when off).
+    pub fn settings(&self) -> Option<ConstraintSettings> {
+        self.enabled.then_some(ConstraintSettings {
+            static_load_case: self.static_load_case,
+            max_side_wheel_contact_loss: self.max_side_wheel_contact_loss,
+            min_car_body_damping_ratio: self.min_car_body_damping_ratio,
+        })
+    }
 }
 
 /// `[selection]`: the parameters the optimiser moves.
@@ -343,6 +400,10 @@ struct OptimiseFile {
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ConstraintsFile {
+    enabled: Option<bool>,
+    static_load_case: Option<LoadCase>,
+    max_side_wheel_contact_loss: Option<f64>,
+    min_car_body_damping_ratio: Option<f64>,
     #[serde(default)]
     max_static_deflection_m: DeflectionLimits,
 }
@@ -368,6 +429,11 @@ struct SimulationFile {
 struct ObjectiveFile {
     weights: Option<[f64; 4]>,
     sensor_aggregation: Option<SensorChoice>,
+    metrics: Option<MetricForms>,
+    basquin_exponent: Option<f64>,
+    symmetric_bogies: Option<bool>,
+    scenarios: Option<Vec<Scenario>>,
+    holdout_seeds: Option<Vec<u64>>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -430,7 +496,8 @@ fn merge(base: OptimiseConfig, file: OptimiseFile, base_dir: &Path) -> OptimiseC
     let resolve = |p: PathBuf| if p.is_relative() { base_dir.join(p) } else { p };
     let (v, s, o, sel, a) =
         (file.vehicle, file.simulation, file.objective, file.selection, file.annealing);
-    let (limits, b) = (file.constraints.max_static_deflection_m, base);
+    let c = file.constraints;
+    let (limits, b) = (c.max_static_deflection_m, base);
     let base_limits = b.constraints.max_static_deflection_m;
     OptimiseConfig {
         preset: b.preset,
@@ -448,6 +515,11 @@ fn merge(base: OptimiseConfig, file: OptimiseFile, base_dir: &Path) -> OptimiseC
         objective: ObjectiveConfig {
             weights: o.weights.unwrap_or(b.objective.weights),
             sensor_aggregation: o.sensor_aggregation.unwrap_or(b.objective.sensor_aggregation),
+            metrics: o.metrics.unwrap_or(b.objective.metrics),
+            basquin_exponent: o.basquin_exponent.unwrap_or(b.objective.basquin_exponent),
+            symmetric_bogies: o.symmetric_bogies.unwrap_or(b.objective.symmetric_bogies),
+            scenarios: o.scenarios.unwrap_or(b.objective.scenarios),
+            holdout_seeds: o.holdout_seeds.unwrap_or(b.objective.holdout_seeds),
         },
         selection: SelectionConfig {
             method: sel.method.unwrap_or(b.selection.method),
@@ -483,6 +555,14 @@ fn merge(base: OptimiseConfig, file: OptimiseFile, base_dir: &Path) -> OptimiseC
             min_step: a.min_step.unwrap_or(b.annealing.min_step),
         },
         constraints: ConstraintsConfig {
+            enabled: c.enabled.unwrap_or(b.constraints.enabled),
+            static_load_case: c.static_load_case.unwrap_or(b.constraints.static_load_case),
+            max_side_wheel_contact_loss: c
+                .max_side_wheel_contact_loss
+                .unwrap_or(b.constraints.max_side_wheel_contact_loss),
+            min_car_body_damping_ratio: c
+                .min_car_body_damping_ratio
+                .unwrap_or(b.constraints.min_car_body_damping_ratio),
             max_static_deflection_m: DeflectionLimits {
                 driving: limits.driving.or(base_limits.driving),
                 guide: limits.guide.or(base_limits.guide),
@@ -504,10 +584,7 @@ fn skeleton(preset: PresetName) -> OptimiseConfig {
             transient_s: None,
             track_seeds: Vec::new(),
         },
-        objective: ObjectiveConfig {
-            weights: [0.25; 4],
-            sensor_aggregation: SensorChoice::Maximum,
-        },
+        objective: ObjectiveConfig::paper(),
         selection: SelectionConfig {
             method: SelectionMethod::Given,
             parameters: Vec::new(),
@@ -543,13 +620,80 @@ fn skeleton(preset: PresetName) -> OptimiseConfig {
     }
 }
 
+impl ObjectiveConfig {
+    /// The paper's objective: equal weights, the largest index over the sensor points, the
+    /// paper's metric forms, free bogies, the `[simulation]` run alone, no hold-out check.
+    pub fn paper() -> Self {
+        Self {
+            weights: [0.25; 4],
+            sensor_aggregation: SensorChoice::Maximum,
+            metrics: MetricForms::paper(),
+            basquin_exponent: monorail_metrics::FatigueParams::project_default().basquin_exponent(),
+            symmetric_bogies: false,
+            scenarios: Vec::new(),
+            holdout_seeds: Vec::new(),
+        }
+    }
+}
+
+/// The selection of the paper's method over the catalogue: Sobol over all 34, top 14.
+fn paper_selection(quick: &SelectionConfig, samples: usize) -> SelectionConfig {
+    SelectionConfig {
+        method: SelectionMethod::Sobol,
+        samples,
+        top_k: 14,
+        resamples: 100,
+        conf_level: 0.95,
+        drop_failed: true,
+        parameters: PAPER_SELECTION.iter().map(|s| (*s).to_owned()).collect(),
+        bounds: quick.bounds.clone(),
+    }
+}
+
 /// A preset's configuration.
 pub fn preset(name: PresetName) -> OptimiseConfig {
     let file: OptimiseFile =
         toml::from_str(QUICK_TOML).expect("invariant: data/optimise.toml parses (tested)");
     let quick = merge(skeleton(PresetName::Quick), file, Path::new("."));
+    // The quick preset before the duty cycle: 12 s runs, Sobol N = 64, top 14, 3224
+    // annealing evaluations on the paper's objective.
+    let quick_paper = OptimiseConfig {
+        preset: PresetName::QuickPaper,
+        simulation: SimulationConfig {
+            speed_kmh: None,
+            duration_s: Some(12.0),
+            transient_s: Some(2.0),
+            track_seeds: Vec::new(),
+        },
+        objective: ObjectiveConfig::paper(),
+        selection: paper_selection(&quick.selection, 64),
+        annealing: AnnealingConfig {
+            algorithm: AlgorithmChoice::Efficient,
+            batch_size: 4,
+            n_starts: 4,
+            start_design: StartChoice::Uniform,
+            initial_temperature: InitialTemperatureSpec::Auto,
+            initial_acceptance: 0.8,
+            probe_trials: 5,
+            final_temperature: FinalTemperatureSpec::Ratio(1e-3),
+            cooling_factor: 0.7,
+            trials_per_level: 40,
+            max_evaluations: 3224,
+            stagnation_levels: 0,
+            stagnation_rel_tolerance: 1e-4,
+            step_distribution: StepChoice::Cauchy,
+            boundary: BoundaryChoice::Reflect,
+            neighbourhood: NeighbourhoodChoice::OneCoordinate,
+            initial_step: 0.15,
+            step_exponent: 0.5,
+            min_step: 0.005,
+        },
+        constraints: ConstraintsConfig::default(),
+        ..quick.clone()
+    };
     match name {
         PresetName::Quick => quick,
+        PresetName::QuickPaper => quick_paper,
         PresetName::Paper => OptimiseConfig {
             preset: PresetName::Paper,
             simulation: SimulationConfig {
@@ -558,12 +702,7 @@ pub fn preset(name: PresetName) -> OptimiseConfig {
                 transient_s: None,
                 track_seeds: Vec::new(),
             },
-            selection: SelectionConfig {
-                method: SelectionMethod::Sobol,
-                samples: 128,
-                top_k: 14,
-                ..quick.selection
-            },
+            selection: paper_selection(&quick.selection, 128),
             annealing: AnnealingConfig {
                 algorithm: AlgorithmChoice::Mssa,
                 n_starts: 5,
@@ -574,9 +713,9 @@ pub fn preset(name: PresetName) -> OptimiseConfig {
                 trials_per_level: 100,
                 max_evaluations: 0,
                 stagnation_levels: 0,
-                ..quick.annealing
+                ..quick_paper.annealing
             },
-            ..quick
+            ..quick_paper
         },
     }
 }
@@ -634,12 +773,66 @@ pub fn validate(
     if let Err(e) = monorail_metrics::Objective::new(config.objective.weights) {
         return err("objective.weights", e.to_string());
     }
+    let o = &config.objective;
+    if let Err(e) = monorail_metrics::FatigueParams::new(o.basquin_exponent, 1.0) {
+        return err("objective.basquin_exponent", e.to_string());
+    }
+    for (idx, scenario) in o.scenarios.iter().enumerate() {
+        let field = format!("objective.scenarios[{idx}]");
+        if scenario.name.trim().is_empty() {
+            return err(&format!("{field}.name"), "must not be empty".into());
+        }
+        if o.scenarios[..idx].iter().any(|s| s.name == scenario.name) {
+            return err(&format!("{field}.name"), format!("`{}` is given twice", scenario.name));
+        }
+        if !positive_finite(scenario.weight) {
+            return err(
+                &format!("{field}.weight"),
+                format!("must be a positive weight, got {}", scenario.weight),
+            );
+        }
+        if let Some(v) = scenario.speed_kmh
+            && !positive_finite(v)
+        {
+            return err(
+                &format!("{field}.speed_kmh"),
+                format!("must be a positive speed in km/h, got {v}"),
+            );
+        }
+    }
+    for (idx, seed) in o.holdout_seeds.iter().enumerate() {
+        if o.holdout_seeds[..idx].contains(seed) {
+            return err("objective.holdout_seeds", format!("seed {seed} is given twice"));
+        }
+        if s.track_seeds.contains(seed) {
+            return err(
+                "objective.holdout_seeds",
+                format!("seed {seed} is also a search seed (simulation.track_seeds)"),
+            );
+        }
+    }
+    let c = &config.constraints;
+    if !(c.max_side_wheel_contact_loss.is_finite()
+        && (0.0..1.0).contains(&c.max_side_wheel_contact_loss)
+        && c.max_side_wheel_contact_loss > 0.0)
+    {
+        return err(
+            "constraints.max_side_wheel_contact_loss",
+            format!("must be a fraction in (0, 1), got {}", c.max_side_wheel_contact_loss),
+        );
+    }
+    if !(c.min_car_body_damping_ratio > 0.0 && c.min_car_body_damping_ratio < 1.0) {
+        return err(
+            "constraints.min_car_body_damping_ratio",
+            format!("must be a damping ratio in (0, 1), got {}", c.min_car_body_damping_ratio),
+        );
+    }
 
     let sel = &config.selection;
+    let symmetric = config.objective.symmetric_bogies;
     for (name, [lo, hi]) in &sel.bounds {
-        let id = parse_param(name, catalogue)
+        parse_variable(name, symmetric, catalogue)
             .map_err(|message| ConfigError::field(&format!("selection.bounds.{name}"), message))?;
-        let _ = id;
         if !(lo.is_finite() && hi.is_finite()) {
             return err(
                 &format!("selection.bounds.{name}"),
@@ -655,7 +848,7 @@ pub fn validate(
     }
     // The names are checked whatever the method: a typo is an error even while unused.
     for (idx, name) in sel.parameters.iter().enumerate() {
-        parse_param(name, catalogue)
+        parse_variable(name, symmetric, catalogue)
             .map_err(|message| ConfigError::field("selection.parameters", message))?;
         if sel.parameters[..idx].contains(name) {
             return err("selection.parameters", format!("`{name}` is given twice"));
@@ -668,7 +861,7 @@ pub fn validate(
             }
         }
         SelectionMethod::Sobol => {
-            let n = catalogue.entries().len();
+            let n = catalogue.entries().len() / if symmetric { 2 } else { 1 };
             if sel.top_k == 0 || sel.top_k > n {
                 return err(
                     "selection.top_k",
@@ -816,6 +1009,35 @@ pub fn validate(
         return err("annealing.min_step", format!("must be non-negative, got {}", a.min_step));
     }
     Ok(())
+}
+
+/// Checks a design-variable name: `both.<quantity>` with symmetric bogies, a catalogue name
+/// otherwise; the message says which form is expected.
+pub fn parse_variable(
+    name: &str,
+    symmetric: bool,
+    catalogue: &ParameterCatalogue,
+) -> Result<(), String> {
+    match (name.strip_prefix(TIED_PREFIX), symmetric) {
+        (Some(key), true) => parse_param(&format!("front.{key}"), catalogue)
+            .and(parse_param(&format!("rear.{key}"), catalogue))
+            .map(|_| ())
+            .map_err(|_| {
+                format!(
+                    "`{name}` is not a tied parameter (both.<quantity>, e.g. both.air_spring.cz)"
+                )
+            }),
+        (Some(_), false) => Err(format!(
+            "`{name}` ties both bogies, but objective.symmetric_bogies = false: name a \
+             catalogue parameter (front.… or rear.…)"
+        )),
+        (None, true) => parse_param(name, catalogue).and(Err(format!(
+            "`{name}` names one bogie, but objective.symmetric_bogies = true ties them: use \
+             `{TIED_PREFIX}{}`",
+            name.split_once('.').map_or(name, |(_, key)| key)
+        ))),
+        (None, false) => parse_param(name, catalogue).map(|_| ()),
+    }
 }
 
 /// Parses a catalogue parameter name; the message suggests the closest name.

@@ -172,7 +172,26 @@ impl OptimiserReport {
 pub trait CheckpointSink {
     /// Saves `records` (all of them, in order) with `state`; an error stops the run.
     fn save(&mut self, records: &[EvaluationRecord], state: &OptimiserState) -> Result<(), String>;
+
+    /// Saves `records` (all of them, in order: the baseline and the Sobol runs so far) during
+    /// the Sobol step, every [`SOBOL_CHECKPOINT_ROWS`] rows; an error stops the run. The
+    /// default saves nothing.
+    fn save_records(&mut self, records: &[EvaluationRecord]) -> Result<(), String> {
+        let _ = records;
+        Ok(())
+    }
+
+    /// Whether the run should stop after the checkpoint just saved (e.g. the user pressed
+    /// Ctrl-C). Asked after every save; during the optimisation the driver then also saves
+    /// after every batch, so a stop loses no evaluation. The default never stops.
+    fn stop_requested(&self) -> bool {
+        false
+    }
 }
+
+/// Rows of the Sobol design evaluated between two checkpoints of the Sobol step (a fixed
+/// count: results never depend on it, only how much work an interruption can lose).
+pub const SOBOL_CHECKPOINT_ROWS: usize = 64;
 
 /// A model the driver optimises: full correction vector in, scores out.
 pub trait ScoredModel: Sync {
@@ -187,6 +206,47 @@ pub trait ScoredModel: Sync {
     /// constraints (the annealing calls this; the baseline and the Sobol step do not).
     fn evaluate_feasible(&self, x: &[f64]) -> Result<Scores, Self::Error> {
         self.evaluate(x)
+    }
+
+    /// Names of the constraints whose margins [`Scores::margins`] holds, for messages.
+    fn constraint_names(&self) -> &[&'static str] {
+        &[]
+    }
+}
+
+/// Why scores with a negative (or unevaluated) margin are infeasible, in words.
+fn infeasible_message(scores: &Scores, names: &[&'static str]) -> String {
+    let violated: Vec<String> = scores
+        .margins
+        .iter()
+        .flatten()
+        .enumerate()
+        .filter(|(_, m)| m.is_nan() || **m < 0.0)
+        .map(|(idx, m)| {
+            let name = names.get(idx).copied().unwrap_or("constraint");
+            format!("{name} margin {m:.4}")
+        })
+        .collect();
+    format!("outside the constraints: {}", violated.join(", "))
+}
+
+/// A record of `result`, and what the optimiser sees of it: in the annealing an infeasible
+/// point is recorded with its scores and margins but is an error to the optimiser (never the
+/// best).
+fn record_and_verdict<M: ScoredModel>(
+    model: &M,
+    stage: Stage,
+    x: Vec<f64>,
+    result: Result<Scores, String>,
+) -> (EvaluationRecord, Result<Scores, String>) {
+    match result {
+        Ok(scores) if stage == Stage::Annealing && !scores.feasible() => {
+            let message = infeasible_message(&scores, model.constraint_names());
+            let rec =
+                EvaluationRecord { stage, x, scores: Some(scores), error: Some(message.clone()) };
+            (rec, Err(message))
+        }
+        other => (record(stage, x, &other), other),
     }
 }
 
@@ -355,7 +415,7 @@ fn record(stage: Stage, x: Vec<f64>, result: &Result<Scores, String>) -> Evaluat
 /// evaluation recorded in row order. The Sobol step evaluates it directly over the whole
 /// catalogue; the annealing through [`anneal::ModelProblem`] (objective: output 0, ob) over the
 /// selected coordinates, the rest at 0.
-struct RecordingModel<'a, M> {
+struct RecordingModel<'a, 's, M> {
     model: &'a M,
     /// The coordinates a row holds (None: every parameter, in order).
     selection: Option<&'a [usize]>,
@@ -363,9 +423,21 @@ struct RecordingModel<'a, M> {
     stage: Stage,
     log: Mutex<Vec<EvaluationRecord>>,
     progress: &'a dyn Progress,
+    /// The Sobol step's checkpoints: records already evaluated (a resumed run replays them in
+    /// design order instead of evaluating), the sink, and whether it asked to stop.
+    sobol: Option<SobolCheckpoint<'s>>,
 }
 
-impl<M: ScoredModel> RecordingModel<'_, M> {
+/// See [`RecordingModel::sobol`].
+struct SobolCheckpoint<'s> {
+    /// Log positions of the records to replay, from `next` on (under the lock).
+    replay: Mutex<std::ops::Range<usize>>,
+    sink: Option<Mutex<&'s mut (dyn CheckpointSink + Send + 's)>>,
+    interrupted: std::sync::atomic::AtomicBool,
+    failure: Mutex<Option<StudyError>>,
+}
+
+impl<M: ScoredModel> RecordingModel<'_, '_, M> {
     fn full_x(&self, x: &[f64]) -> Vec<f64> {
         match self.selection {
             None => x.to_vec(),
@@ -380,7 +452,7 @@ impl<M: ScoredModel> RecordingModel<'_, M> {
     }
 }
 
-impl<M: ScoredModel> sensitivity::BatchModel for RecordingModel<'_, M> {
+impl<M: ScoredModel> sensitivity::BatchModel for RecordingModel<'_, '_, M> {
     type Error = String;
 
     fn n_outputs(&self) -> usize {
@@ -389,12 +461,18 @@ impl<M: ScoredModel> sensitivity::BatchModel for RecordingModel<'_, M> {
 
     fn evaluate(&self, params: &[f64], outputs: &mut [f64]) -> Result<(), String> {
         let x = self.full_x(params);
-        let scores = if self.stage == Stage::Annealing {
+        let result = if self.stage == Stage::Annealing {
             self.model.evaluate_feasible(&x)
         } else {
             self.model.evaluate(&x)
         }
-        .map_err(|err| err.to_string())?;
+        .map_err(|err| err.to_string());
+        let scores = match result {
+            Ok(scores) if self.stage == Stage::Annealing && !scores.feasible() => {
+                return Err(infeasible_message(&scores, self.model.constraint_names()));
+            }
+            other => other?,
+        };
         outputs[0] = scores.ob;
         outputs[1..].copy_from_slice(&scores.g);
         Ok(())
@@ -409,19 +487,104 @@ impl<M: ScoredModel> sensitivity::BatchModel for RecordingModel<'_, M> {
     ) -> Vec<Result<(), String>> {
         // The driver always runs inside the caller's pool: parallel on it.
         let rows: Vec<Vec<f64>> = inputs.chunks_exact(n_inputs).map(|x| self.full_x(x)).collect();
+        if let Some(sobol) = &self.sobol {
+            return self.evaluate_checkpointed(sobol, rows, outputs);
+        }
         let results = evaluate_rows(self.model, &rows, self.progress, self.stage);
         let mut log = self.log.lock().expect("invariant: no evaluation panicked");
         let mut out = Vec::with_capacity(rows.len());
         for ((x, result), row_out) in
             rows.into_iter().zip(results).zip(outputs.chunks_exact_mut(OUTPUT_NAMES.len()))
         {
-            log.push(record(self.stage, x, &result));
+            let (rec, result) = record_and_verdict(self.model, self.stage, x, result);
+            log.push(rec);
             out.push(result.map(|scores| {
                 row_out[0] = scores.ob;
                 row_out[1..].copy_from_slice(&scores.g);
             }));
         }
         out
+    }
+}
+
+impl<M: ScoredModel> RecordingModel<'_, '_, M> {
+    /// The Sobol step's batch: rows replayed from the checkpoint where it has them (they must
+    /// be the same design rows, bit for bit), the rest evaluated [`SOBOL_CHECKPOINT_ROWS`] at a
+    /// time, each group recorded and checkpointed; after a stop request every further row is
+    /// refused unevaluated (the caller then reports the interruption).
+    fn evaluate_checkpointed(
+        &self,
+        sobol: &SobolCheckpoint<'_>,
+        rows: Vec<Vec<f64>>,
+        outputs: &mut [f64],
+    ) -> Vec<Result<(), String>> {
+        use std::sync::atomic::Ordering;
+        const STOPPED: &str = "not evaluated: the run was interrupted";
+        let mut results: Vec<Result<Scores, String>> = Vec::with_capacity(rows.len());
+        let mut rows = rows.into_iter().peekable();
+        // Replay.
+        {
+            let log = self.log.lock().expect("invariant: no evaluation panicked");
+            let mut replay = sobol.replay.lock().expect("invariant: no evaluation panicked");
+            while !replay.is_empty() {
+                let Some(x) = rows.peek() else { break };
+                let record = &log[replay.start];
+                if record.x.len() != x.len()
+                    || record.x.iter().zip(x).any(|(a, b)| a.to_bits() != b.to_bits())
+                {
+                    let mut failure = sobol.failure.lock().expect("invariant: no panic");
+                    failure.get_or_insert(StudyError::Inconsistent(format!(
+                        "checkpoint record {} is not the Sobol design's next row: the \
+                         checkpoint belongs to another design (seed, samples or parameters)",
+                        replay.start
+                    )));
+                    sobol.interrupted.store(true, Ordering::SeqCst);
+                    replay.start = replay.end;
+                    break;
+                }
+                results.push(match (&record.scores, &record.error) {
+                    (Some(scores), _) => Ok(*scores),
+                    (None, Some(message)) => Err(message.clone()),
+                    (None, None) => Err("record without scores or error".to_owned()),
+                });
+                self.progress.advance(self.stage);
+                rows.next();
+                replay.start += 1;
+            }
+        }
+        let rest: Vec<Vec<f64>> = rows.collect();
+        for group in rest.chunks(SOBOL_CHECKPOINT_ROWS) {
+            if sobol.interrupted.load(Ordering::SeqCst) {
+                results.extend(group.iter().map(|_| Err(STOPPED.to_owned())));
+                continue;
+            }
+            let group_results = evaluate_rows(self.model, group, self.progress, self.stage);
+            let mut log = self.log.lock().expect("invariant: no evaluation panicked");
+            for (x, result) in group.iter().zip(&group_results) {
+                log.push(record(self.stage, x.clone(), result));
+            }
+            if let Some(sink) = &sobol.sink {
+                let mut sink = sink.lock().expect("invariant: no evaluation panicked");
+                if let Err(err) = sink.save_records(&log) {
+                    let mut failure = sobol.failure.lock().expect("invariant: no panic");
+                    failure.get_or_insert(StudyError::Checkpoint(err));
+                    sobol.interrupted.store(true, Ordering::SeqCst);
+                } else if sink.stop_requested() {
+                    sobol.interrupted.store(true, Ordering::SeqCst);
+                }
+            }
+            results.extend(group_results);
+        }
+        results
+            .into_iter()
+            .zip(outputs.chunks_exact_mut(OUTPUT_NAMES.len()))
+            .map(|(result, row_out)| {
+                result.map(|scores| {
+                    row_out[0] = scores.ob;
+                    row_out[1..].copy_from_slice(&scores.g);
+                })
+            })
+            .collect()
     }
 }
 
@@ -433,7 +596,8 @@ pub fn baseline<M: ScoredModel>(
 ) -> Result<EvaluationRecord, StudyError> {
     let x = vec![0.0; settings.parameters.len()];
     let scores = model.evaluate(&x).map_err(|err| StudyError::Baseline(err.to_string()))?;
-    Ok(EvaluationRecord { stage: Stage::Baseline, x, scores: Some(scores), error: None })
+    let error = (!scores.feasible()).then(|| infeasible_message(&scores, model.constraint_names()));
+    Ok(EvaluationRecord { stage: Stage::Baseline, x, scores: Some(scores), error })
 }
 
 /// Runs the selection step: the given names, or Sobol over every parameter, top k by the
@@ -441,6 +605,21 @@ pub fn baseline<M: ScoredModel>(
 pub fn select<M: ScoredModel>(
     model: &M,
     settings: &DriverSettings<'_>,
+) -> Result<SelectionOutcome, StudyError> {
+    select_checkpointed(model, settings, &[], Vec::new(), None)
+}
+
+/// [`select`] with checkpoints: `head` are the records before the Sobol step (the baseline),
+/// `done` the Sobol records of an interrupted run's checkpoint (replayed, not re-evaluated, so
+/// the resumed step gives the uninterrupted one's result bit for bit), and `sink` receives
+/// `head` and the Sobol records so far every [`SOBOL_CHECKPOINT_ROWS`] rows. A stop request
+/// of the sink ends the step with [`StudyError::Interrupted`] after its checkpoint.
+pub fn select_checkpointed<'s, M: ScoredModel>(
+    model: &M,
+    settings: &DriverSettings<'_>,
+    head: &[EvaluationRecord],
+    done: Vec<EvaluationRecord>,
+    sink: Option<&'s mut (dyn CheckpointSink + Send + 's)>,
 ) -> Result<SelectionOutcome, StudyError> {
     let sel = settings.selection;
     let params = settings.parameters;
@@ -472,13 +651,30 @@ pub fn select<M: ScoredModel>(
                 sel.samples
             );
             settings.progress.begin(Stage::Sensitivity, n_runs as u64, 0);
+            if done.len() > n_runs {
+                return Err(StudyError::Inconsistent(format!(
+                    "the checkpoint holds {} Sobol records, the design has {n_runs} rows",
+                    done.len()
+                )));
+            }
+            let n_head = head.len();
+            let mut log = Vec::with_capacity(n_head + n_runs);
+            log.extend_from_slice(head);
+            let replay = n_head..n_head + done.len();
+            log.extend(done);
             let sobol = RecordingModel {
                 model,
                 selection: None,
                 n_params: params.len(),
                 stage: Stage::Sensitivity,
-                log: Mutex::new(Vec::with_capacity(n_runs)),
+                log: Mutex::new(log),
                 progress: settings.progress,
+                sobol: Some(SobolCheckpoint {
+                    replay: Mutex::new(replay),
+                    sink: sink.map(Mutex::new),
+                    interrupted: std::sync::atomic::AtomicBool::new(false),
+                    failure: Mutex::new(None),
+                }),
             };
             let run_config = sensitivity::RunConfig {
                 design: sensitivity::DesignConfig {
@@ -512,8 +708,18 @@ pub fn select<M: ScoredModel>(
                     },
                 },
             };
-            let report = sensitivity::run(&sobol, &space, &run_config, &mut ())
-                .map_err(|err| StudyError::SensitivityRun(err.to_string()))?;
+            let report = sensitivity::run(&sobol, &space, &run_config, &mut ());
+            if let Some(checkpoint) = &sobol.sobol {
+                if let Some(err) = checkpoint.failure.lock().map_err(poisoned)?.take() {
+                    return Err(err);
+                }
+                if checkpoint.interrupted.load(std::sync::atomic::Ordering::SeqCst) {
+                    let n_records = sobol.log.lock().map_err(poisoned)?.len();
+                    settings.progress.end(Stage::Sensitivity, false, "interrupted");
+                    return Err(StudyError::Interrupted { n_records });
+                }
+            }
+            let report = report.map_err(|err| StudyError::SensitivityRun(err.to_string()))?;
             settings.progress.end(Stage::Sensitivity, true, "");
             let primary = &report.analysis.outputs[0].indices;
             let selection =
@@ -550,7 +756,8 @@ pub fn select<M: ScoredModel>(
             }
             let names: Vec<&str> = selection.iter().map(|&i| params[i].name.as_str()).collect();
             tracing::info!("sensitivity: selected {}", names.join(", "));
-            let records = sobol.log.into_inner().map_err(poisoned)?;
+            let mut records = sobol.log.into_inner().map_err(poisoned)?;
+            records.drain(..n_head);
             Ok((selection, Some(summary), records))
         }
     }
@@ -564,6 +771,9 @@ struct DriverObserver<'a, 'c> {
     progress: &'a dyn Progress,
     failure: Option<StudyError>,
     stopped_at: Option<u32>,
+    /// The step (level or iteration count) whose end was last offered (the batches inside a
+    /// step share its index).
+    last_boundary: Option<u32>,
     n_invalid: u64,
 }
 
@@ -611,8 +821,10 @@ impl anneal::Observer<String> for DriverObserver<'_, '_> {
     }
 
     fn on_checkpoint(&mut self, state: &anneal::MssaState) -> ControlFlow<()> {
+        // Offered after every batch when checkpointing (see `anneal_stage`); a level ends at
+        // the first offer of its successor's index with no trial done.
         let at_level_end = state.trial_idx() == 0;
-        self.save(OptimiserState::Mssa(state.clone()), state.level_idx(), at_level_end)
+        self.offer(state.level_idx(), at_level_end, || OptimiserState::Mssa(state.clone()))
     }
 
     fn on_iteration(&mut self, record: &anneal::IterationRecord) -> ControlFlow<()> {
@@ -631,24 +843,43 @@ impl anneal::Observer<String> for DriverObserver<'_, '_> {
     }
 
     fn on_efficient_checkpoint(&mut self, state: &anneal::EfficientState) -> ControlFlow<()> {
-        // Offered once per iteration, at its end (no mid-iteration checkpoints are asked for).
+        // Offered after every batch when checkpointing (see `anneal_stage`); an iteration ends
+        // at the first offer of the next iteration's index.
         let iterations = u32::try_from(state.iteration_idx()).unwrap_or(u32::MAX);
-        self.save(OptimiserState::Efficient(state.clone()), iterations, true)
+        self.offer(iterations, iterations > 0, || OptimiserState::Efficient(state.clone()))
     }
 }
 
 impl DriverObserver<'_, '_> {
-    /// Hands `state` to the sink, and stops (resumably) once `steps` levels or iterations are
-    /// complete at a step boundary.
-    fn save(&mut self, state: OptimiserState, steps: u32, at_boundary: bool) -> ControlFlow<()> {
+    /// A checkpoint offered after `steps` complete levels or iterations (`at_boundary`: at a
+    /// step's end, or possibly within one): saved at each step's first such offer, and at any
+    /// offer at which the sink asks to stop (then the run stops); the run also stops
+    /// (resumably) once `steps` reaches `stop_after_levels` at a step's end.
+    fn offer(
+        &mut self,
+        steps: u32,
+        at_boundary: bool,
+        state: impl FnOnce() -> OptimiserState,
+    ) -> ControlFlow<()> {
+        let boundary = at_boundary && self.last_boundary != Some(steps);
+        if boundary {
+            self.last_boundary = Some(steps);
+        }
         if let Some(writer) = self.checkpoint.as_deref_mut() {
-            let log = self.log.lock().expect("invariant: no evaluation panicked");
-            if let Err(err) = writer.save(&log, &state) {
-                self.failure = Some(StudyError::Checkpoint(err));
+            let stop = writer.stop_requested();
+            if boundary || stop {
+                let log = self.log.lock().expect("invariant: no evaluation panicked");
+                if let Err(err) = writer.save(&log, &state()) {
+                    self.failure = Some(StudyError::Checkpoint(err));
+                    return ControlFlow::Break(());
+                }
+            }
+            if stop {
+                self.stopped_at = Some(steps);
                 return ControlFlow::Break(());
             }
         }
-        if self.stop_after_levels.is_some_and(|k| steps >= k) && at_boundary {
+        if boundary && self.stop_after_levels.is_some_and(|k| steps >= k) {
             self.stopped_at = Some(steps);
             return ControlFlow::Break(());
         }
@@ -673,6 +904,7 @@ pub fn anneal_stage<M: ScoredModel>(
     let upper: Vec<f64> = selection.iter().map(|&i| params[i].x_max).collect();
     let bounds = anneal::Bounds::new(lower, upper)?;
     let algorithm = settings.annealing.algorithm;
+    let checkpoint_given = checkpoint.is_some();
     if let Some(state) = &state
         && state.algorithm() != algorithm
     {
@@ -693,6 +925,7 @@ pub fn anneal_stage<M: ScoredModel>(
         stage: Stage::Annealing,
         log: Mutex::new(records),
         progress: settings.progress,
+        sobol: None,
     };
     let problem = anneal::ModelProblem::new(recording, bounds, 0)?;
     let mut observer = DriverObserver {
@@ -702,12 +935,17 @@ pub fn anneal_stage<M: ScoredModel>(
         progress: settings.progress,
         failure: None,
         stopped_at: None,
+        last_boundary: None,
         n_invalid: 0,
     };
     let resumed = if n_records_before > 0 && state.is_some() { " (resumed)" } else { "" };
+    // With a sink, every batch is offered to the observer: it saves at each step's end and
+    // after any batch at which the sink asks to stop (results never depend on it).
+    let every_batch = checkpoint_given.then_some(1);
     let result = match algorithm {
         AlgorithmChoice::Mssa => {
-            let config = settings.annealing.to_mssa(selection.len(), settings.seed);
+            let mut config = settings.annealing.to_mssa(selection.len(), settings.seed);
+            config.checkpoint_every_batches = every_batch;
             tracing::info!(
                 "annealing (MSSA): {} parameters, {} chains, up to {planned} evaluations{resumed}",
                 selection.len(),
@@ -720,7 +958,8 @@ pub fn anneal_stage<M: ScoredModel>(
             .map(OptimiserReport::Mssa)
         }
         AlgorithmChoice::Efficient => {
-            let config = settings.annealing.to_efficient(selection.len(), settings.seed);
+            let mut config = settings.annealing.to_efficient(selection.len(), settings.seed);
+            config.checkpoint_every_batches = every_batch;
             tracing::info!(
                 "optimiser (efficient): {} parameters, batches of {}, {planned} evaluations{resumed}",
                 selection.len(),
@@ -773,7 +1012,11 @@ pub fn anneal_stage<M: ScoredModel>(
         })?;
     // The baseline stays the answer when nothing better was found.
     let best_record = match records.iter().position(|r| r.stage == Stage::Baseline) {
-        Some(b) if records[b].scores.is_some_and(|s| s.ob < report.best_value()) => b,
+        Some(b)
+            if records[b].scores.is_some_and(|s| s.ob < report.best_value() && s.feasible()) =>
+        {
+            b
+        }
         _ => best_record,
     };
     Ok(Outcome::Finished(Box::new(Finished {

@@ -106,6 +106,13 @@ pub enum StudyError {
     /// The checkpoint sink refused a checkpoint.
     #[error("writing the checkpoint: {0}")]
     Checkpoint(String),
+    /// The checkpoint sink asked the run to stop (e.g. the user pressed Ctrl-C) during the
+    /// Sobol step; its last checkpoint resumes it.
+    #[error("interrupted during the Sobol step after {n_records} records (all checkpointed)")]
+    Interrupted {
+        /// Records in the last checkpoint.
+        n_records: usize,
+    },
     /// A recorded result does not hold what the method guarantees (a bug, reported not hidden).
     #[error("internal inconsistency: {0}")]
     Inconsistent(String),

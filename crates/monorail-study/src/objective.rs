@@ -1,5 +1,18 @@
-//! The vehicle objective adapter: correction exponents x (Eq. 21) → vehicle runs on the common
-//! track(s) → [`PerformanceReport`]s → g₁…g₄ and ob (Eqs. 33–37) against the baseline runs.
+//! The vehicle objective adapter: correction exponents x (Eq. 21) → vehicle runs of every
+//! scenario of the duty cycle on the common track(s) → [`PerformanceReport`]s → g₁…g₄ and ob
+//! (Eqs. 33–37) against each scenario's own baseline runs, and the margin of every constraint.
+//!
+//! Design variables: one exponent per catalogue parameter, or, with symmetric bogies, one per
+//! quantity acting on both bogies (`both.air_spring.cz` scales front and rear alike: 17
+//! variables, so the optimum is one set of hardware for the fleet).
+//!
+//! Duty cycle: a design's g is the weight-averaged g of its scenarios (each a speed and a load
+//! case, each normalised by the baseline vehicle's run of the same scenario and track seed), and
+//! ob = Σwᵢgᵢ of those means (Eq. 37 exact for the reported values).
+//!
+//! Constraints ([`ConstraintSettings`], [`CONSTRAINT_NAMES`]): each is a relative margin
+//! m = (limit − value)/limit (dimensionless; m ≥ 0 satisfied, m = 0.1 is 10 % of the limit
+//! to spare), recorded with every evaluation; a design with any m < 0 is infeasible.
 //!
 //! Common random numbers: every evaluation of one optimisation, calibration or sensitivity run
 //! drives on the same irregularity realisation(s) — the track seeds fixed when the objective is
@@ -11,15 +24,18 @@ use monorail_metrics::{
     MetricsConfig, MetricsWorkspace, Objective, PerformanceReport, SensorAggregation,
 };
 use monorail_vehicle::metrics::evaluate_run_output;
-use monorail_vehicle::{ParamId, VehicleDescription, VehicleModel, WheelKind, run_case};
+use monorail_vehicle::{
+    BogiePosition, LoadCase, ParamId, ParameterCatalogue, RunSummary, VehicleDescription,
+    VehicleModel, WheelKind, run_case,
+};
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::{
     config::{DeflectionLimits, SensorChoice, SimulationConfig},
-    driver::ScoredModel,
+    driver::{ParameterSpec, ScoredModel},
     error::StudyError,
-    evaluations::Scores,
+    evaluations::{N_CONSTRAINTS, Scores},
 };
 
 /// Converts km/h to m/s.
@@ -74,6 +90,71 @@ pub fn apply_simulation(description: &mut VehicleDescription, sim: &SimulationCo
     }
 }
 
+/// One design variable: its name and the catalogue parameters its exponent scales (one, or
+/// the same quantity on both bogies).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct DesignVariable {
+    /// `front.air_spring.cz`, or `both.air_spring.cz` for a tied pair.
+    pub name: String,
+    /// The parameters it scales.
+    pub ids: Vec<ParamId>,
+}
+
+/// Prefix of a tied variable's name.
+pub const TIED_PREFIX: &str = "both.";
+
+impl DesignVariable {
+    /// The variable named `name`: a catalogue name (`front.air_spring.cz`) or a tied pair
+    /// (`both.air_spring.cz`).
+    pub fn from_name(name: &str) -> Result<Self, StudyError> {
+        let ids = match name.strip_prefix(TIED_PREFIX) {
+            Some(key) => BogiePosition::ALL
+                .iter()
+                .map(|b| format!("{}.{key}", b.name()).parse::<ParamId>())
+                .collect::<Result<Vec<_>, _>>()?,
+            None => vec![name.parse::<ParamId>()?],
+        };
+        Ok(Self { name: name.to_owned(), ids })
+    }
+}
+
+/// The design variables over `catalogue` with their x-ranges (`bounds` overrides by name):
+/// every catalogue parameter, or with `symmetric` one tied variable per quantity, whose range
+/// is the intersection of the front's and the rear's.
+pub fn design_variables(
+    catalogue: &ParameterCatalogue,
+    symmetric: bool,
+    bounds: &std::collections::BTreeMap<String, [f64; 2]>,
+) -> Vec<(ParameterSpec, DesignVariable)> {
+    let entries = catalogue.entries();
+    let mut out: Vec<(ParameterSpec, DesignVariable)> = Vec::new();
+    for entry in entries {
+        let (name, ids, range) = if symmetric {
+            if entry.id.bogie != BogiePosition::Front {
+                continue;
+            }
+            let key = entry.id.param.key();
+            let rear =
+                entries.iter().find(|e| e.id == ParamId::new(BogiePosition::Rear, entry.id.param));
+            let (lo, hi) = match rear {
+                Some(r) => (entry.x_min.max(r.x_min), entry.x_max.min(r.x_max)),
+                None => (entry.x_min, entry.x_max),
+            };
+            let mut ids = vec![entry.id];
+            ids.extend(rear.map(|r| r.id));
+            (format!("{TIED_PREFIX}{key}"), ids, [lo, hi])
+        } else {
+            (entry.id.to_string(), vec![entry.id], [entry.x_min, entry.x_max])
+        };
+        let [x_min, x_max] = bounds.get(&name).copied().unwrap_or(range);
+        out.push((
+            ParameterSpec { name: name.clone(), x_min, x_max },
+            DesignVariable { name, ids },
+        ));
+    }
+    out
+}
+
 /// `description` with the corrections `x` (one exponent per entry of `ids`; 0 leaves a value
 /// bit-identical) and the irregularity seed `track_seed`.
 pub fn corrected(
@@ -87,6 +168,155 @@ pub fn corrected(
     out.vehicle = description.vehicle.with_corrections(&corrections)?;
     out.irregularity.seed = track_seed;
     Ok(out)
+}
+
+/// `description` with the exponents `x` of `variables` (one per variable, applied to each of
+/// its parameters) and the irregularity seed `track_seed`.
+pub fn corrected_variables(
+    description: &VehicleDescription,
+    variables: &[DesignVariable],
+    x: &[f64],
+    track_seed: u64,
+) -> Result<VehicleDescription, StudyError> {
+    let (ids, values): (Vec<ParamId>, Vec<f64>) = variables
+        .iter()
+        .zip(x)
+        .flat_map(|(v, &value)| v.ids.iter().map(move |&id| (id, value)))
+        .unzip();
+    corrected(description, &ids, &values, track_seed)
+}
+
+/// One scenario of the duty cycle: a speed and a load case on the base run's track and
+/// duration, with its weight in the mean.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// A short name for reports.
+    pub name: String,
+    /// Weight in the duty cycle (normalised over the scenarios), > 0.
+    pub weight: f64,
+    /// Running speed, km/h (None: the base run's).
+    #[serde(default)]
+    pub speed_kmh: Option<f64>,
+    /// Load case (None: the vehicle file's).
+    #[serde(default)]
+    pub load_case: Option<LoadCase>,
+}
+
+impl Scenario {
+    /// The base run itself, weight 1.
+    pub fn base() -> Self {
+        Self { name: "base".to_owned(), weight: 1.0, speed_kmh: None, load_case: None }
+    }
+
+    /// `description` set up for this scenario.
+    pub fn apply(&self, description: &VehicleDescription) -> VehicleDescription {
+        let mut out = description.clone();
+        if let Some(v) = self.speed_kmh {
+            out.run.speed_m_per_s = kmh_to_m_per_s(v);
+        }
+        if let Some(case) = self.load_case {
+            out.vehicle.payload.load_case = case;
+        }
+        out
+    }
+}
+
+/// Names of the constraints, in the order of [`Scores::margins`].
+pub const CONSTRAINT_NAMES: [&str; N_CONSTRAINTS] = [
+    "running_tyre_static_deflection",
+    "running_tyre_dynamic_deflection",
+    "wheel_peak_load",
+    "side_wheel_contact_loss",
+    "air_spring_stroke",
+    "car_body_damping_ratio",
+];
+
+/// What each constraint limits, in words with units (for reports), in [`CONSTRAINT_NAMES`] order.
+pub const CONSTRAINT_DESCRIPTIONS: [&str; N_CONSTRAINTS] = [
+    "largest static radial deflection of a running (driving) tyre at the static-check load \
+     case (AW3 by default), m, against the tyre's max_deflection_m",
+    "largest radial deflection of a running tyre in any scenario, m, against max_deflection_m",
+    "largest radial load of any wheel in any scenario, N, against its rated_load_n",
+    "largest fraction of the recorded time a guide or stable wheel is off its wall, against \
+     constraints.max_side_wheel_contact_loss",
+    "largest air-spring travel towards its bump or rebound stop in any scenario, m, against \
+     the stop's free travel",
+    "smallest damping ratio of a car-body suspension mode in any scenario's load case and \
+     speed, against constraints.min_car_body_damping_ratio",
+];
+
+/// The constraints on by default, with their limits (the tyre ratings and stop gaps come from
+/// the vehicle description).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ConstraintSettings {
+    /// Load case of the static running-tyre deflection check (AW3: the crush load).
+    pub static_load_case: LoadCase,
+    /// Largest fraction of the recorded time a side (guide, stable) wheel may lose contact.
+    pub max_side_wheel_contact_loss: f64,
+    /// Smallest admissible damping ratio of a car-body mode.
+    pub min_car_body_damping_ratio: f64,
+}
+
+impl ConstraintSettings {
+    /// The project's defaults: AW3, 1 % contact loss, ζ ≥ 0.05.
+    pub fn project_default() -> Self {
+        Self {
+            static_load_case: LoadCase::Aw3,
+            max_side_wheel_contact_loss: 0.01,
+            min_car_body_damping_ratio: 0.05,
+        }
+    }
+}
+
+/// Relative margin (limit − value)/limit.
+fn margin(value: f64, limit: f64) -> f64 {
+    (limit - value) / limit
+}
+
+/// The constraint margins of one scenario's run (NaN for the ones it does not decide).
+fn run_margins(summary: &RunSummary, settings: &ConstraintSettings) -> [f64; N_CONSTRAINTS] {
+    let mut m = [f64::NAN; N_CONSTRAINTS];
+    let driving = summary.tyres_of(WheelKind::Driving);
+    m[1] = driving
+        .map(|t| margin(t.peak_deflection_m, t.max_deflection_m))
+        .fold(f64::INFINITY, f64::min);
+    m[2] = summary
+        .tyres
+        .iter()
+        .map(|t| margin(t.peak_radial_force_n, t.rated_load_n))
+        .fold(f64::INFINITY, f64::min);
+    let loss =
+        summary.max_contact_loss(WheelKind::Guide).max(summary.max_contact_loss(WheelKind::Stable));
+    m[3] = margin(loss, settings.max_side_wheel_contact_loss);
+    m[4] = summary
+        .stops
+        .iter()
+        .filter(|s| s.name.contains(".air_spring."))
+        .map(|s| margin(s.peak_travel_m, s.gap_m))
+        .fold(f64::INFINITY, f64::min);
+    m
+}
+
+/// Smallest damping ratio of the car-body suspension modes of `description` (the traction
+/// controller's slow surge mode is not a suspension mode and is left out).
+pub fn min_car_body_damping(description: &VehicleDescription) -> Result<f64, StudyError> {
+    let modal = VehicleModel::new(description)?.modal_analysis()?;
+    Ok(modal
+        .car_body_modes
+        .iter()
+        .filter(|m| m.label != "surge (traction control)")
+        .map(|m| m.damping_ratio)
+        .fold(f64::INFINITY, f64::min))
+}
+
+/// The element-wise minimum of two margin sets, NaN meaning "not decided here".
+fn combine(a: &mut [f64; N_CONSTRAINTS], b: &[f64; N_CONSTRAINTS]) {
+    for (x, y) in a.iter_mut().zip(b) {
+        if x.is_nan() || *y < *x {
+            *x = *y;
+        }
+    }
 }
 
 /// Runs one description and evaluates every metric (a fresh metrics workspace per call: a
@@ -151,21 +381,50 @@ impl StaticDeflections {
     }
 }
 
-/// The optimisation objective over the full catalogue x.
+/// One scenario of a hold-out check: its ob, g and margins on the hold-out seeds.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ScenarioScores {
+    /// The scenario's name.
+    pub name: String,
+    /// Its weight in the duty cycle (normalised).
+    pub weight: f64,
+    /// g₁…g₄ (means over the seeds) and ob of this scenario alone.
+    pub g: [f64; 4],
+    /// ob = Σwᵢgᵢ of this scenario.
+    pub ob: f64,
+}
+
+/// The best design re-run on track seeds the search never saw, on every scenario.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct HoldoutCheck {
+    /// The hold-out track seeds.
+    pub track_seeds: Vec<u64>,
+    /// The duty-cycle scores and the margins over all of those runs.
+    pub scores: Scores,
+    /// Per scenario.
+    pub scenarios: Vec<ScenarioScores>,
+}
+
+/// The optimisation objective over the design variables x.
 #[derive(Debug, Clone)]
 pub struct VehicleObjective {
     base: VehicleDescription,
+    variables: Vec<DesignVariable>,
     ids: Vec<ParamId>,
+    scenarios: Vec<Scenario>,
     track_seeds: Vec<u64>,
     metrics: MetricsConfig,
     objective: Objective,
-    baselines: Vec<PerformanceReport>,
+    /// `[scenario][seed]`.
+    baselines: Vec<Vec<PerformanceReport>>,
     limits: DeflectionLimits,
+    constraints: Option<ConstraintSettings>,
 }
 
 impl VehicleObjective {
-    /// Builds the objective and runs the baseline (x = 0) on every track seed, in parallel on
-    /// the current pool. A diverging baseline is an error.
+    /// Builds the objective over one variable per catalogue parameter in `ids`, on the base
+    /// run alone (no duty cycle, no constraints), and runs the baseline (x = 0) on every track
+    /// seed, in parallel on the current pool. A diverging baseline is an error.
     pub fn new(
         base: VehicleDescription,
         ids: Vec<ParamId>,
@@ -173,24 +432,107 @@ impl VehicleObjective {
         metrics: MetricsConfig,
         objective: Objective,
     ) -> Result<Self, StudyError> {
-        let zeros = vec![0.0; ids.len()];
-        let baselines = track_seeds
-            .par_iter()
-            .map(|&seed| simulate_report(&corrected(&base, &ids, &zeros, seed)?, &metrics))
-            .collect::<Result<Vec<_>, StudyError>>()
-            .map_err(|err| StudyError::BaselineRun(Box::new(err)))?;
-        Ok(Self {
+        let variables =
+            ids.iter().map(|&id| DesignVariable { name: id.to_string(), ids: vec![id] }).collect();
+        Self::duty_cycle(
             base,
-            ids,
+            variables,
+            vec![Scenario::base()],
             track_seeds,
             metrics,
             objective,
-            baselines,
-            limits: DeflectionLimits::default(),
-        })
+            None,
+        )
     }
 
-    /// The objective with feasibility `limits` for [`ScoredModel::evaluate_feasible`].
+    /// Builds the objective over `variables` on the duty cycle `scenarios` (weights > 0,
+    /// normalised here), with `constraints` (None: none), and runs every scenario's baseline on
+    /// every track seed in parallel on the current pool. A diverging baseline is an error.
+    pub fn duty_cycle(
+        base: VehicleDescription,
+        variables: Vec<DesignVariable>,
+        scenarios: Vec<Scenario>,
+        track_seeds: Vec<u64>,
+        metrics: MetricsConfig,
+        objective: Objective,
+        constraints: Option<ConstraintSettings>,
+    ) -> Result<Self, StudyError> {
+        let total: f64 = scenarios.iter().map(|s| s.weight).sum();
+        if scenarios.is_empty() || !(total.is_finite() && total > 0.0) {
+            return Err(StudyError::Config(crate::ConfigError::field(
+                "objective.scenarios",
+                "needs at least one scenario with a positive weight".to_owned(),
+            )));
+        }
+        let scenarios: Vec<Scenario> =
+            scenarios.into_iter().map(|s| Scenario { weight: s.weight / total, ..s }).collect();
+        let ids = variables.iter().flat_map(|v| v.ids.iter().copied()).collect();
+        let mut out = Self {
+            base,
+            variables,
+            ids,
+            scenarios,
+            track_seeds,
+            metrics,
+            objective,
+            baselines: Vec::new(),
+            limits: DeflectionLimits::default(),
+            constraints,
+        };
+        out.baselines = out
+            .baselines_on(&out.track_seeds.clone())
+            .map_err(|err| StudyError::BaselineRun(Box::new(err)))?;
+        Ok(out)
+    }
+
+    /// The objective `config` describes over the design variables `names` (the driver's
+    /// parameter list), on `base` (simulation overrides applied) and `track_seeds`: metric
+    /// forms, Basquin exponent, sensor choice, duty cycle, constraints and the static
+    /// deflection limits. Runs every baseline.
+    pub fn from_config(
+        base: VehicleDescription,
+        config: &crate::config::OptimiseConfig,
+        names: &[String],
+        track_seeds: Vec<u64>,
+    ) -> Result<Self, StudyError> {
+        let variables =
+            names.iter().map(|n| DesignVariable::from_name(n)).collect::<Result<Vec<_>, _>>()?;
+        let o = &config.objective;
+        let mut metrics = metrics_config(o.sensor_aggregation);
+        metrics.fatigue = monorail_metrics::FatigueParams::new(o.basquin_exponent, 1.0)?;
+        let objective = Objective::new(o.weights)?.with_forms(o.metrics);
+        let scenarios =
+            if o.scenarios.is_empty() { vec![Scenario::base()] } else { o.scenarios.clone() };
+        Ok(Self::duty_cycle(
+            base,
+            variables,
+            scenarios,
+            track_seeds,
+            metrics,
+            objective,
+            config.constraints.settings(),
+        )?
+        .with_limits(config.constraints.max_static_deflection_m))
+    }
+
+    /// The baseline reports of every scenario on `seeds`, `[scenario][seed]`, in parallel.
+    fn baselines_on(&self, seeds: &[u64]) -> Result<Vec<Vec<PerformanceReport>>, StudyError> {
+        let zeros = vec![0.0; self.variables.len()];
+        let jobs: Vec<(usize, u64)> =
+            (0..self.scenarios.len()).flat_map(|s| seeds.iter().map(move |&k| (s, k))).collect();
+        let reports = jobs
+            .par_iter()
+            .map(|&(s, seed)| {
+                let description = self.scenario_description(s, &zeros, seed)?;
+                simulate_report(&description, &self.metrics)
+            })
+            .collect::<Result<Vec<_>, StudyError>>()?;
+        let mut it = reports.into_iter();
+        Ok(self.scenarios.iter().map(|_| it.by_ref().take(seeds.len()).collect()).collect())
+    }
+
+    /// The objective with feasibility `limits` on the static deflections at the base load case
+    /// for [`ScoredModel::evaluate_feasible`].
     pub fn with_limits(self, limits: DeflectionLimits) -> Self {
         Self { limits, ..self }
     }
@@ -200,9 +542,24 @@ impl VehicleObjective {
         &self.base
     }
 
-    /// The parameters of x, in order.
+    /// The design variables, in the order of x.
+    pub fn variables(&self) -> &[DesignVariable] {
+        &self.variables
+    }
+
+    /// Every catalogue parameter the variables scale, in order (a tied variable gives two).
     pub fn ids(&self) -> &[ParamId] {
         &self.ids
+    }
+
+    /// The scenarios of the duty cycle (weights normalised).
+    pub fn scenarios(&self) -> &[Scenario] {
+        &self.scenarios
+    }
+
+    /// The constraint settings (None: no constraints).
+    pub fn constraints(&self) -> Option<&ConstraintSettings> {
+        self.constraints.as_ref()
     }
 
     /// The track seeds.
@@ -210,8 +567,13 @@ impl VehicleObjective {
         &self.track_seeds
     }
 
-    /// The baseline reports, one per track seed.
+    /// The baseline reports of the first scenario, one per track seed.
     pub fn baselines(&self) -> &[PerformanceReport] {
+        &self.baselines[0]
+    }
+
+    /// The baseline reports of every scenario, `[scenario][seed]`.
+    pub fn scenario_baselines(&self) -> &[Vec<PerformanceReport>] {
         &self.baselines
     }
 
@@ -220,25 +582,87 @@ impl VehicleObjective {
         &self.objective
     }
 
-    /// The description at `x` on the first track seed (what `best_vehicle.toml` holds).
+    /// The description at `x` on the first track seed, base run (what `best_vehicle.toml`
+    /// holds).
     pub fn description_at(&self, x: &[f64]) -> Result<VehicleDescription, StudyError> {
-        corrected(&self.base, &self.ids, x, self.track_seeds[0])
+        corrected_variables(&self.base, &self.variables, x, self.track_seeds[0])
     }
 
-    /// The reports at `x`, one per track seed (sequentially: the parallelism is across points).
+    /// The description of scenario `scenario` at `x` on `track_seed`.
+    pub fn scenario_description(
+        &self,
+        scenario: usize,
+        x: &[f64],
+        track_seed: u64,
+    ) -> Result<VehicleDescription, StudyError> {
+        let description = corrected_variables(&self.base, &self.variables, x, track_seed)?;
+        Ok(self.scenarios[scenario].apply(&description))
+    }
+
+    /// The reports of the first scenario at `x`, one per track seed (sequentially: the
+    /// parallelism is across points).
     pub fn reports_at(&self, x: &[f64]) -> Result<Vec<PerformanceReport>, StudyError> {
-        self.track_seeds
-            .iter()
-            .map(|&seed| {
-                simulate_report(&corrected(&self.base, &self.ids, x, seed)?, &self.metrics)
-            })
-            .collect()
+        Ok(self.runs_at(x, &self.track_seeds)?.0.swap_remove(0))
     }
 
-    /// g₁…g₄ (means over the seeds of the ratios to each seed's baseline) and ob = Σwᵢgᵢ.
+    /// Every scenario's reports at `x` on `seeds` (`[scenario][seed]`) and the constraint
+    /// margins of all those runs (NaN without constraints).
+    pub fn runs_at(
+        &self,
+        x: &[f64],
+        seeds: &[u64],
+    ) -> Result<(Vec<Vec<PerformanceReport>>, [f64; N_CONSTRAINTS]), StudyError> {
+        let mut margins = [f64::NAN; N_CONSTRAINTS];
+        let mut reports = Vec::with_capacity(self.scenarios.len());
+        let mut workspace = MetricsWorkspace::new(&self.metrics)?;
+        for s in 0..self.scenarios.len() {
+            let mut row = Vec::with_capacity(seeds.len());
+            for &seed in seeds {
+                let description = self.scenario_description(s, x, seed)?;
+                match &self.constraints {
+                    None => row.push(simulate_report(&description, &self.metrics)?),
+                    Some(settings) => {
+                        let output = run_case(&description)?;
+                        row.push(evaluate_run_output(&output, &mut workspace)?);
+                        combine(
+                            &mut margins,
+                            &run_margins(&RunSummary::from_run(&output), settings),
+                        );
+                    }
+                }
+            }
+            if let Some(settings) = &self.constraints {
+                // Modes do not depend on the track seed: one analysis per scenario.
+                let description = self.scenario_description(s, x, seeds[0])?;
+                let zeta = min_car_body_damping(&description)?;
+                let min = settings.min_car_body_damping_ratio;
+                margins[5] = margins[5].min((zeta - min) / min);
+            }
+            reports.push(row);
+        }
+        if let Some(settings) = &self.constraints {
+            let mut description = self.description_at(x)?;
+            description.vehicle.payload.load_case = settings.static_load_case;
+            margins[0] = static_running_margin(&description)?;
+        }
+        Ok((reports, margins))
+    }
+
+    /// g₁…g₄ of the first scenario (means over the seeds of the ratios to each seed's
+    /// baseline) and ob = Σwᵢgᵢ, without margins.
     pub fn scores_of(&self, reports: &[PerformanceReport]) -> Result<Scores, StudyError> {
+        let g = self.scenario_g(reports, &self.baselines[0])?;
+        self.finish(g, [f64::NAN; N_CONSTRAINTS])
+    }
+
+    /// g₁…g₄ of one scenario: the means over the seeds of the ratios to each seed's baseline.
+    fn scenario_g(
+        &self,
+        reports: &[PerformanceReport],
+        baselines: &[PerformanceReport],
+    ) -> Result<[f64; 4], StudyError> {
         let mut g = [0.0; 4];
-        for (report, baseline) in reports.iter().zip(&self.baselines) {
+        for (report, baseline) in reports.iter().zip(baselines) {
             let one = self.objective.evaluate(baseline, report)?;
             for (sum, g_i) in g.iter_mut().zip(one.g) {
                 *sum += g_i;
@@ -248,20 +672,100 @@ impl VehicleObjective {
         for g_i in &mut g {
             *g_i /= n;
         }
+        Ok(g)
+    }
+
+    /// ob = Σwᵢgᵢ and the checks of finite values.
+    fn finish(&self, g: [f64; 4], margins: [f64; N_CONSTRAINTS]) -> Result<Scores, StudyError> {
         let ob = self.objective.weights().iter().zip(&g).map(|(w, g_i)| w * g_i).sum::<f64>();
         if !(ob.is_finite() && g.iter().all(|v| v.is_finite())) {
             return Err(StudyError::NonFinite { g });
         }
-        Ok(Scores { g, ob })
+        Ok(Scores::with_margins(g, ob, margins))
     }
+
+    /// The duty-cycle scores of every scenario's `reports` (`[scenario][seed]`) against
+    /// `baselines`, with `margins`, and each scenario's own scores.
+    fn duty_scores(
+        &self,
+        reports: &[Vec<PerformanceReport>],
+        baselines: &[Vec<PerformanceReport>],
+        margins: [f64; N_CONSTRAINTS],
+    ) -> Result<(Scores, Vec<ScenarioScores>), StudyError> {
+        let mut g = [0.0; 4];
+        let mut per = Vec::with_capacity(self.scenarios.len());
+        for ((scenario, r), b) in self.scenarios.iter().zip(reports).zip(baselines) {
+            let g_s = self.scenario_g(r, b)?;
+            for (sum, g_i) in g.iter_mut().zip(g_s) {
+                *sum += scenario.weight * g_i;
+            }
+            let ob_s = self.objective.weights().iter().zip(&g_s).map(|(w, v)| w * v).sum();
+            per.push(ScenarioScores {
+                name: scenario.name.clone(),
+                weight: scenario.weight,
+                g: g_s,
+                ob: ob_s,
+            });
+        }
+        Ok((self.finish(g, margins)?, per))
+    }
+
+    /// The scores of `x` on the search's seeds, with each scenario's own.
+    pub fn scenario_scores_at(
+        &self,
+        x: &[f64],
+    ) -> Result<(Scores, Vec<ScenarioScores>), StudyError> {
+        let (reports, margins) = self.runs_at(x, &self.track_seeds)?;
+        self.duty_scores(&reports, &self.baselines, margins)
+    }
+
+    /// The hold-out check of `x`: every scenario re-run on `seeds` (not used in the search),
+    /// each normalised by the baseline vehicle's run on the same seed and scenario, in
+    /// parallel over the scenarios and seeds on the current pool.
+    pub fn holdout(&self, x: &[f64], seeds: &[u64]) -> Result<HoldoutCheck, StudyError> {
+        let baselines = self.baselines_on(seeds)?;
+        let per_seed: Vec<(Vec<Vec<PerformanceReport>>, [f64; N_CONSTRAINTS])> = seeds
+            .par_iter()
+            .map(|&seed| self.runs_at(x, &[seed]))
+            .collect::<Result<_, StudyError>>()?;
+        let mut margins = [f64::NAN; N_CONSTRAINTS];
+        let mut reports: Vec<Vec<PerformanceReport>> = vec![Vec::new(); self.scenarios.len()];
+        for (r, m) in per_seed {
+            combine(&mut margins, &m);
+            for (row, mut one) in reports.iter_mut().zip(r) {
+                row.push(one.swap_remove(0));
+            }
+        }
+        let (scores, scenarios) = self.duty_scores(&reports, &baselines, margins)?;
+        Ok(HoldoutCheck { track_seeds: seeds.to_vec(), scores, scenarios })
+    }
+}
+
+/// Margin of the largest static running-tyre deflection of `description` against the tyre's
+/// admissible deflection.
+fn static_running_margin(description: &VehicleDescription) -> Result<f64, StudyError> {
+    let mut model = VehicleModel::new(description)?;
+    let equilibrium = model.settle()?;
+    let mut worst = f64::INFINITY;
+    for (k, info) in model.tyres().iter().enumerate() {
+        if info.kind == WheelKind::Driving {
+            let deflection = model.tyre_state(k, 0.0, &equilibrium.state).deflection_m;
+            worst = worst.min(margin(deflection, info.max_deflection_m));
+        }
+    }
+    Ok(worst)
 }
 
 impl ScoredModel for VehicleObjective {
     type Error = StudyError;
 
     fn evaluate(&self, x: &[f64]) -> Result<Scores, StudyError> {
-        let reports = self.reports_at(x)?;
-        self.scores_of(&reports)
+        if self.constraints.is_none() && self.scenarios.len() == 1 {
+            // The paper's objective: exactly the single-scenario computation.
+            let reports = self.reports_at(x)?;
+            return self.scores_of(&reports);
+        }
+        Ok(self.scenario_scores_at(x)?.0)
     }
 
     fn evaluate_feasible(&self, x: &[f64]) -> Result<Scores, StudyError> {
@@ -273,5 +777,9 @@ impl ScoredModel for VehicleObjective {
             }
         }
         self.evaluate(x)
+    }
+
+    fn constraint_names(&self) -> &[&'static str] {
+        &CONSTRAINT_NAMES
     }
 }

@@ -15,23 +15,44 @@ use crate::{
 };
 
 #[test]
-fn both_presets_are_valid_and_the_quick_one_is_the_fixture() {
+fn every_preset_is_valid_and_the_quick_one_is_the_fixture() {
     let catalogue = ParameterCatalogue::safege_default();
-    for name in [PresetName::Quick, PresetName::Paper] {
+    for name in PresetName::ALL {
         let preset = config::preset(name);
         config::validate(&preset, &catalogue).expect("preset validates");
+        assert_eq!(preset.preset, name);
     }
     let quick = config::preset(PresetName::Quick);
-    assert_eq!(quick.selection.method, SelectionMethod::Sobol);
-    assert_eq!(quick.selection.top_k, 14);
-    // The given list (used with method = "given") is the paper's 14.
-    assert_eq!(quick.selection.parameters, config::PAPER_SELECTION.map(String::from).to_vec());
-    // The default optimiser is the efficient one, on the budget of the MSSA schedule it
-    // replaced (4 × (1 + 5 + 20 × 40) = 3224).
+    // The default: all 17 tied variables, a four-scenario duty cycle, constraints on, the
+    // project's metric forms, a three-seed hold-out check.
+    assert_eq!(quick.selection.method, SelectionMethod::Given);
+    assert!(quick.objective.symmetric_bogies);
+    assert_eq!(quick.selection.parameters.len(), 17);
+    assert!(quick.selection.parameters.iter().all(|n| n.starts_with("both.")));
+    assert_eq!(quick.objective.scenarios.len(), 4);
+    assert_eq!(quick.objective.metrics, monorail_metrics::MetricForms::default());
+    assert!(quick.constraints.enabled);
+    assert_eq!(quick.objective.holdout_seeds.len(), 3);
+    let vars = crate::objective::design_variables(&catalogue, true, &Default::default());
+    let names: Vec<&str> = vars.iter().map(|(p, _)| p.name.as_str()).collect();
+    assert_eq!(names, quick.selection.parameters.iter().map(String::as_str).collect::<Vec<_>>());
+    // The paper's objective on the old quick schedule: the default before the duty cycle.
+    let old = config::preset(PresetName::QuickPaper);
+    assert_eq!(old.selection.method, SelectionMethod::Sobol);
+    assert_eq!((old.selection.samples, old.selection.top_k), (64, 14));
+    assert_eq!(old.selection.parameters, config::PAPER_SELECTION.map(String::from).to_vec());
+    assert_eq!(old.annealing.planned_evaluations(), 3224);
+    assert_eq!(old.objective, config::ObjectiveConfig::paper());
+    assert!(!old.constraints.enabled);
+    assert_eq!((old.simulation.duration_s, old.simulation.transient_s), (Some(12.0), Some(2.0)));
+    // The default optimiser is the efficient one; quick_paper keeps the budget of the MSSA
+    // schedule it replaced (4 × (1 + 5 + 20 × 40) = 3224).
     assert_eq!(quick.annealing.algorithm, AlgorithmChoice::Efficient);
-    assert_eq!(quick.annealing.planned_evaluations(), 3224);
+    assert_eq!(old.annealing.algorithm, AlgorithmChoice::Efficient);
     let paper = config::preset(PresetName::Paper);
     assert_eq!(paper.annealing.algorithm, AlgorithmChoice::Mssa);
+    assert_eq!(paper.objective, config::ObjectiveConfig::paper());
+    assert!(!paper.constraints.enabled);
     // docs/method.md §6.8: T_i = 100, T_e = 0.01, C_l = 0.9, L_k = 100, n = 5.
     let mssa = paper.annealing.to_mssa(14, 0);
     assert_eq!(mssa.n_starts, 5);
@@ -41,13 +62,177 @@ fn both_presets_are_valid_and_the_quick_one_is_the_fixture() {
     assert_eq!(mssa.final_temperature, monorail_anneal::FinalTemperature::Fixed(0.01));
     // 88 levels (100·0.9^87 ≥ 0.01 > 100·0.9^88) × 100 trials × 5 chains + 5 starts.
     assert_eq!(paper.annealing.planned_evaluations(), 5 + 88 * 100 * 5);
+    assert_eq!((paper.selection.samples, paper.selection.top_k), (128, 14));
+}
+
+#[test]
+fn tied_variables_scale_both_bogies_and_names_are_checked() {
+    use crate::objective::{DesignVariable, corrected_variables};
+    let tied = DesignVariable::from_name("both.air_spring.cz").unwrap();
+    let ids: Vec<String> = tied.ids.iter().map(|id| id.to_string()).collect();
+    assert_eq!(ids, ["front.air_spring.cz", "rear.air_spring.cz"]);
+    assert_eq!(DesignVariable::from_name("rear.air_spring.cz").unwrap().ids.len(), 1);
+    assert!(DesignVariable::from_name("both.air_spring.cq").is_err());
+    let base = monorail_vehicle::VehicleDescription::safege_default();
+    let moved = corrected_variables(&base, &[tied], &[0.3], 5).unwrap();
+    for id in ["front.air_spring.cz", "rear.air_spring.cz"] {
+        let id: monorail_vehicle::ParamId = id.parse().unwrap();
+        let ratio = id.value(&moved.vehicle) / id.value(&base.vehicle);
+        assert!((ratio - 10f64.powf(0.3)).abs() < 1e-12, "{id}: {ratio}");
+    }
+    assert_eq!(moved.irregularity.seed, 5);
+    // Names must match the tying.
+    let catalogue = ParameterCatalogue::safege_default();
+    let mut c = config::preset(PresetName::Quick);
+    c.selection.parameters = vec!["front.air_spring.cz".into()];
+    let err = config::validate(&c, &catalogue).unwrap_err().to_string();
+    assert!(err.contains("both.air_spring.cz"), "{err}");
+    let mut c = config::preset(PresetName::QuickPaper);
+    c.selection.parameters = vec!["both.air_spring.cz".into()];
+    let err = config::validate(&c, &catalogue).unwrap_err().to_string();
+    assert!(err.contains("symmetric_bogies = false"), "{err}");
+}
+
+#[test]
+fn duty_cycle_and_constraint_fields_are_validated_by_name() {
+    let catalogue = ParameterCatalogue::safege_default();
+    let check = |edit: &dyn Fn(&mut config::OptimiseConfig), field: &str| {
+        let mut c = config::preset(PresetName::Quick);
+        edit(&mut c);
+        match config::validate(&c, &catalogue) {
+            Err(crate::ConfigError::Field { field: f, .. }) => assert_eq!(f, field),
+            other => panic!("{field}: {other:?}"),
+        }
+    };
+    check(&|c| c.objective.scenarios[1].weight = 0.0, "objective.scenarios[1].weight");
+    check(&|c| c.objective.scenarios[2].speed_kmh = Some(-3.0), "objective.scenarios[2].speed_kmh");
+    check(
+        &|c| c.objective.scenarios[3].name = c.objective.scenarios[0].name.clone(),
+        "objective.scenarios[3].name",
+    );
+    check(&|c| c.objective.holdout_seeds = vec![7, 7], "objective.holdout_seeds");
+    check(
+        &|c| {
+            c.simulation.track_seeds = vec![4];
+            c.objective.holdout_seeds = vec![4];
+        },
+        "objective.holdout_seeds",
+    );
+    check(&|c| c.objective.basquin_exponent = 0.2, "objective.basquin_exponent");
+    check(
+        &|c| c.constraints.max_side_wheel_contact_loss = 1.5,
+        "constraints.max_side_wheel_contact_loss",
+    );
+    check(
+        &|c| c.constraints.min_car_body_damping_ratio = 0.0,
+        "constraints.min_car_body_damping_ratio",
+    );
+    // A file sets any subset; scenarios replace the preset's list whole.
+    let text = "[objective]\nholdout_seeds = []\n[[objective.scenarios]]\nname = \"slow\"\n\
+                weight = 2.0\nspeed_kmh = 30.0\nload_case = \"aw2\"\n[constraints]\nenabled = false\n";
+    let c = config::from_toml_str(text, std::path::Path::new("."), None).unwrap();
+    assert_eq!(c.objective.scenarios.len(), 1);
+    assert_eq!(c.objective.scenarios[0].load_case, Some(monorail_vehicle::LoadCase::Aw2));
+    assert!(!c.constraints.enabled && c.objective.holdout_seeds.is_empty());
+    assert!(c.objective.symmetric_bogies, "the rest comes from the preset");
+    let bad = config::from_toml_str(
+        "[[objective.scenarios]]\nname = \"a\"\nweight = 1.0\nspeed = 3.0\n",
+        std::path::Path::new("."),
+        None,
+    );
+    assert!(bad.is_err(), "unknown scenario field accepted");
+}
+
+#[test]
+fn margins_round_trip_through_json_and_decide_feasibility() {
+    let s = Scores::with_margins([1.0; 4], 1.0, [0.5, 0.0, f64::INFINITY, 0.1, 0.2, 0.3]);
+    assert!(s.feasible());
+    let text = serde_json::to_string(&s).unwrap();
+    let back: Scores = serde_json::from_str(&text).unwrap();
+    assert_eq!(back, s);
+    let bad = Scores::with_margins([1.0; 4], 1.0, [0.5, -1e-9, 0.3, 0.1, 0.2, 0.3]);
+    assert!(!bad.feasible());
+    assert_eq!(bad.worst_margin(), Some((1, -1e-9)));
+    let nan = Scores::with_margins([1.0; 4], 1.0, [0.5, f64::NAN, 0.3, 0.1, 0.2, 0.3]);
+    assert!(!nan.feasible(), "an unevaluated constraint is not met");
+    let nan_back: Scores = serde_json::from_str(&serde_json::to_string(&nan).unwrap()).unwrap();
+    assert!(nan_back.margins.unwrap()[1].is_nan());
+    // No constraints: no margins field, always feasible; old records without it still parse.
+    let plain = Scores::new([1.0; 4], 1.0);
+    assert!(plain.feasible() && !serde_json::to_string(&plain).unwrap().contains("margins"));
+    let old: Scores = serde_json::from_str(r#"{"g":[1,1,1,1],"ob":1}"#).unwrap();
+    assert_eq!(old, plain);
+}
+
+/// The quadratic model with a constraint x₀ ≥ 0.1 (margin x₀ − 0.1): its unconstrained
+/// optimum (x₀ = 0.05 for g₁'s centre … ) lies outside it.
+struct Constrained;
+
+impl ScoredModel for Constrained {
+    type Error = String;
+
+    fn evaluate(&self, x: &[f64]) -> Result<Scores, String> {
+        let s = Quadratic.evaluate(x)?;
+        let mut margins = [1.0; crate::evaluations::N_CONSTRAINTS];
+        margins[2] = x[0] - 0.1;
+        Ok(Scores::with_margins(s.g, s.ob, margins))
+    }
+
+    fn constraint_names(&self) -> &[&'static str] {
+        &crate::objective::CONSTRAINT_NAMES
+    }
+}
+
+#[test]
+fn infeasible_points_are_recorded_with_their_margins_and_never_best() {
+    for algorithm in ALGORITHMS {
+        let config = small_config(SelectionMethod::Given, algorithm);
+        let params = parameters(6);
+        let settings = DriverSettings {
+            parameters: &params,
+            selection: &config.selection,
+            annealing: &config.annealing,
+            seed: config.seed,
+            stop_after_levels: None,
+            progress: &(),
+        };
+        let mut records = vec![driver::baseline(&Constrained, &settings).unwrap()];
+        // The baseline (x₀ = 0) breaks the constraint: recorded, flagged, never the answer.
+        assert!(records[0].error.as_deref().unwrap().contains("wheel_peak_load margin"));
+        let (selection, sensitivity, sobol) = driver::select(&Constrained, &settings).unwrap();
+        records.extend(sobol);
+        let start = Start { selection, sensitivity, records, state: None };
+        let f = finished(driver::anneal_stage(&Constrained, &settings, start, None).unwrap());
+        let infeasible: Vec<&EvaluationRecord> = f
+            .records
+            .iter()
+            .filter(|r| r.stage == Stage::Annealing && r.scores.is_some_and(|s| !s.feasible()))
+            .collect();
+        assert!(!infeasible.is_empty(), "{algorithm:?}: the search never left the feasible set");
+        for r in &infeasible {
+            assert!(r.error.as_deref().unwrap().starts_with("outside the constraints"));
+            assert!(r.scores.unwrap().margins.unwrap()[2] < 0.0);
+        }
+        let best = f.records[f.best_record].scores.unwrap();
+        assert!(best.feasible() && f.records[f.best_record].x[0] >= 0.1, "{best:?}");
+        // The best is the lowest ob among the feasible annealing records.
+        let lowest = f
+            .records
+            .iter()
+            .filter(|r| r.stage == Stage::Annealing)
+            .filter_map(|r| r.scores.filter(Scores::feasible))
+            .map(|s| s.ob)
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(best.ob, lowest);
+        assert!(pareto_front(&f.records).iter().all(|&i| f.records[i].scores.unwrap().feasible()));
+    }
 }
 
 fn record_with(g: [f64; 4]) -> EvaluationRecord {
     EvaluationRecord {
         stage: Stage::Annealing,
         x: vec![0.0],
-        scores: Some(Scores { g, ob: g.iter().sum::<f64>() / 4.0 }),
+        scores: Some(Scores::new(g, g.iter().sum::<f64>() / 4.0)),
         error: None,
     }
 }
@@ -110,7 +295,7 @@ impl ScoredModel for Quadratic {
             };
             *g_i = at(x) / at(&vec![0.0; x.len()]);
         }
-        Ok(Scores { g, ob: g.iter().sum::<f64>() * 0.25 })
+        Ok(Scores::new(g, g.iter().sum::<f64>() * 0.25))
     }
 }
 
@@ -345,4 +530,73 @@ fn vehicle_objective_uses_common_random_numbers_and_averages_track_seeds() {
     }
     let weighted: f64 = [0.4, 0.3, 0.1, 0.2].iter().zip(&scores.g).map(|(w, g)| w * g).sum();
     assert_eq!(scores.ob, weighted);
+}
+
+#[test]
+fn the_duty_cycle_normalises_each_scenario_and_records_every_margin() {
+    use crate::objective::{
+        CONSTRAINT_NAMES, ConstraintSettings, DesignVariable, Scenario, VehicleObjective,
+        metrics_config,
+    };
+    use monorail_vehicle::LoadCase;
+    let variables: Vec<DesignVariable> = ["both.air_spring.cz", "both.driving_wheel.kr"]
+        .iter()
+        .map(|n| DesignVariable::from_name(n).unwrap())
+        .collect();
+    let scenarios = vec![
+        Scenario {
+            name: "a".into(),
+            weight: 3.0,
+            speed_kmh: Some(60.0),
+            load_case: Some(LoadCase::Aw0),
+        },
+        Scenario {
+            name: "b".into(),
+            weight: 1.0,
+            speed_kmh: Some(40.0),
+            load_case: Some(LoadCase::Aw3),
+        },
+    ];
+    let metrics = metrics_config(config::SensorChoice::Maximum);
+    let objective = monorail_metrics::Objective::equal_weights();
+    let model = VehicleObjective::duty_cycle(
+        short_vehicle(),
+        variables,
+        scenarios,
+        vec![1],
+        metrics,
+        objective,
+        Some(ConstraintSettings::project_default()),
+    )
+    .unwrap();
+    assert_eq!(model.scenarios()[0].weight, 0.75, "weights are normalised");
+    // The baseline scores g = 1 in every scenario and satisfies every constraint.
+    let base = model.evaluate(&[0.0, 0.0]).unwrap();
+    assert_eq!(base.g, [1.0; 4]);
+    let m = base.margins.expect("constraints on");
+    assert!(
+        base.feasible(),
+        "the default vehicle breaks a constraint: {:?}",
+        CONSTRAINT_NAMES.iter().zip(m).collect::<Vec<_>>()
+    );
+    // g of a design is the weighted mean of its scenarios' g, ob = Σwᵢgᵢ of it.
+    let x = [0.2, -0.2];
+    let (scores, per) = model.scenario_scores_at(&x).unwrap();
+    assert_eq!(model.evaluate(&x).unwrap(), scores);
+    for i in 0..4 {
+        let mean = 0.75 * per[0].g[i] + 0.25 * per[1].g[i];
+        assert!((scores.g[i] - mean).abs() < 1e-15, "g{}", i + 1);
+    }
+    let ob: f64 = scores.g.iter().map(|g| 0.25 * g).sum();
+    assert_eq!(scores.ob, ob);
+    // Softer running tyres sink deeper at AW3: the static margin shrinks. (Much softer ones,
+    // x = −0.5, sink so far at AW3 that the swept volume exceeds the tread's trapped air: the
+    // noise model refuses the run, and the point is invalid.)
+    let soft = model.evaluate(&[0.0, -0.15]).unwrap().margins.unwrap();
+    assert!(soft[0] < m[0], "{} vs {}", soft[0], m[0]);
+    // Hold-out: the baseline on unseen seeds still scores 1, with its margins.
+    let holdout = model.holdout(&[0.0, 0.0], &[11, 12]).unwrap();
+    assert_eq!(holdout.scores.g, [1.0; 4]);
+    assert_eq!(holdout.scenarios.len(), 2);
+    assert!(holdout.scores.margins.is_some());
 }

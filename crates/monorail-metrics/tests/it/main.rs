@@ -3,6 +3,7 @@
 //! Reference values come from closed forms, from docs/method.md §10 (each use names its
 //! section) and from independent re-implementations inside the tests.
 
+mod fatigue;
 mod iso2631;
 mod objective;
 mod properties;

@@ -2,7 +2,8 @@
 //! the paper's reported figure.
 
 use monorail_metrics::{
-    ComponentReport, MetricTotals, MetricsError, Objective, PerformanceReport, TyreReport,
+    ComponentReport, MetricForms, MetricTotals, MetricsError, NoiseForm, Objective,
+    PerformanceReport, StressForm, TyreReport, WearForm,
 };
 
 /// A report with given totals and `n_tyres`/`n_components` entries (values irrelevant to the
@@ -12,23 +13,42 @@ fn report_with(totals: MetricTotals, n_tyres: usize, n_components: usize) -> Per
     report.tyres = vec![
         TyreReport {
             wear_index_n_per_m2: 1.0,
+            frictional_work_per_distance_n: 1.0,
+            tread_wear_rate_n_per_m2: 1.0,
             noise_level_db: 1.0,
             acoustic_pressure_rms_pa: 1.0
         };
         n_tyres
     ];
-    report.components =
-        vec![ComponentReport { stress_rms_pa: 1.0, stress_peak_pa: 1.0 }; n_components];
+    report.components = vec![
+        ComponentReport {
+            stress_rms_pa: 1.0,
+            stress_peak_pa: 1.0,
+            stress_damage_equivalent_pa: 1.0
+        };
+        n_components
+    ];
     report.totals = totals;
     report
 }
 
+/// Totals with the same values in the paper's and the project's forms, so that either form's
+/// objective gives the same ratios.
+fn totals(sperling: f64, wear: f64, noise: f64, stress: f64) -> MetricTotals {
+    MetricTotals {
+        sperling,
+        wear_n_per_m2: wear,
+        noise_db: noise,
+        stress_pa: stress,
+        tread_wear_rate_n_per_m2: wear,
+        noise_energy_pa2: noise,
+        stress_peak_pa: stress,
+        stress_damage_equivalent_pa: stress,
+    }
+}
+
 fn baseline() -> PerformanceReport {
-    report_with(
-        MetricTotals { sperling: 5.2, wear_n_per_m2: 7400.0, noise_db: 2100.0, stress_pa: 3.3e6 },
-        24,
-        4,
-    )
+    report_with(totals(5.2, 7400.0, 2100.0, 3.3e6), 24, 4)
 }
 
 #[test]
@@ -45,11 +65,7 @@ fn a_report_against_itself_scores_one() {
 #[test]
 fn ratios_follow_eqs_33_to_36_and_ob_is_linear_in_the_weights() {
     let base = baseline();
-    let run = report_with(
-        MetricTotals { sperling: 3.9, wear_n_per_m2: 1900.0, noise_db: 2095.0, stress_pa: 4.2e5 },
-        24,
-        4,
-    );
+    let run = report_with(totals(3.9, 1900.0, 2095.0, 4.2e5), 24, 4);
     let g_expected = [3.9 / 5.2, 1900.0 / 7400.0, 2095.0 / 2100.0, 4.2e5 / 3.3e6];
     let ob = |w: [f64; 4]| Objective::new(w).expect("valid").evaluate(&base, &run).expect("valid");
     let res = ob([0.25; 4]);
@@ -70,16 +86,8 @@ fn ratios_follow_eqs_33_to_36_and_ob_is_linear_in_the_weights() {
 #[test]
 fn the_papers_ratios_give_its_objective() {
     // docs/method.md §4.5: Sperling 0.746, wear 0.257, noise ≈ 1.0, stress 0.129 → ob = 0.533.
-    let base = report_with(
-        MetricTotals { sperling: 1.0, wear_n_per_m2: 1.0, noise_db: 1.0, stress_pa: 1.0 },
-        24,
-        4,
-    );
-    let run = report_with(
-        MetricTotals { sperling: 0.746, wear_n_per_m2: 0.257, noise_db: 1.0, stress_pa: 0.129 },
-        24,
-        4,
-    );
+    let base = report_with(totals(1.0, 1.0, 1.0, 1.0), 24, 4);
+    let run = report_with(totals(0.746, 0.257, 1.0, 0.129), 24, 4);
     let res = Objective::equal_weights().evaluate(&base, &run).expect("valid");
     assert!((res.ob - 0.533).abs() < 1e-12, "{}", res.ob);
 }
@@ -114,8 +122,17 @@ fn mismatched_or_degenerate_baselines_are_errors() {
     );
     let zero_stress = report_with(MetricTotals { stress_pa: 0.0, ..base.totals }, 24, 4);
     assert_eq!(
-        Objective::equal_weights().evaluate(&zero_stress, &base),
+        Objective::paper().evaluate(&zero_stress, &base),
         Err(MetricsError::DegenerateBaseline { metric: "stress", value: 0.0 })
+    );
+    // The default form reads another total: the same baseline is fine there …
+    assert!(Objective::equal_weights().evaluate(&zero_stress, &base).is_ok());
+    // … and names its own when that one is degenerate.
+    let zero_del =
+        report_with(MetricTotals { stress_damage_equivalent_pa: 0.0, ..base.totals }, 24, 4);
+    assert_eq!(
+        Objective::equal_weights().evaluate(&zero_del, &base),
+        Err(MetricsError::DegenerateBaseline { metric: "damage-equivalent stress", value: 0.0 })
     );
 }
 
@@ -126,4 +143,65 @@ fn deserialised_weights_are_validated() {
     let bad = serde_json::from_str::<Objective>(r#"{"weights":[0.5,0.5,0.5,-0.5]}"#);
     let message = bad.expect_err("negative weight").to_string();
     assert!(message.contains("objective weight 3 must be finite and non-negative"), "{message}");
+}
+
+#[test]
+fn each_form_reads_its_own_total() {
+    // Distinct values in every total: each form's g must be the ratio of exactly its total.
+    let base = report_with(
+        MetricTotals {
+            sperling: 4.0,
+            wear_n_per_m2: 100.0,
+            noise_db: 3000.0,
+            stress_pa: 10.0,
+            tread_wear_rate_n_per_m2: 2.0,
+            noise_energy_pa2: 50.0,
+            stress_peak_pa: 40.0,
+            stress_damage_equivalent_pa: 20.0,
+        },
+        24,
+        4,
+    );
+    let run = report_with(
+        MetricTotals {
+            sperling: 3.0,
+            wear_n_per_m2: 30.0,
+            noise_db: 3030.0,
+            stress_pa: 7.0,
+            tread_wear_rate_n_per_m2: 1.5,
+            noise_energy_pa2: 500.0,
+            stress_peak_pa: 36.0,
+            stress_damage_equivalent_pa: 5.0,
+        },
+        24,
+        4,
+    );
+    let g = |forms: MetricForms| {
+        Objective::equal_weights().with_forms(forms).evaluate(&base, &run).expect("valid").g
+    };
+    assert_eq!(g(MetricForms::default()), [0.75, 0.75, 10.0, 0.25]);
+    assert_eq!(g(MetricForms::paper()), [0.75, 0.3, 1.01, 0.7]);
+    let peak = MetricForms { stress: StressForm::Peak, ..MetricForms::paper() };
+    assert_eq!(g(peak)[3], 0.9);
+    assert_eq!(Objective::paper().forms(), MetricForms::paper());
+    assert_eq!(Objective::paper().weights(), [0.25; 4]);
+    let mixed = MetricForms {
+        wear: WearForm::TreadWearRate,
+        noise: NoiseForm::DecibelSum,
+        stress: StressForm::Rms,
+    };
+    assert_eq!(g(mixed), [0.75, 0.75, 1.01, 0.7]);
+}
+
+#[test]
+fn deserialised_forms_default_to_the_project_forms() {
+    let plain: Objective =
+        serde_json::from_str(r#"{"weights":[0.25,0.25,0.25,0.25]}"#).expect("ok");
+    assert_eq!(plain.forms(), MetricForms::default());
+    let paper: Objective = serde_json::from_str(
+        r#"{"weights":[0.25,0.25,0.25,0.25],
+            "forms":{"wear":"contact_patch_power","noise":"decibel_sum","stress":"rms"}}"#,
+    )
+    .expect("ok");
+    assert_eq!(paper, Objective::paper());
 }

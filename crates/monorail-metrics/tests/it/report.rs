@@ -190,3 +190,21 @@ fn a_run_needs_a_sensor_point() {
         Err(MetricsError::NoSensorPoints)
     );
 }
+
+#[test]
+fn the_papers_forms_reproduce_the_earlier_values_bit_for_bit() {
+    // The totals of Eqs. (33)–(36) of a fixed run, as the crate computed them before the
+    // project's forms were added (recorded from that version): adding the new totals must not
+    // move a bit of the paper's, nor of the paper objective's ob.
+    let mut workspace = MetricsWorkspace::new(&MetricsConfig::project_default()).expect("valid");
+    let base = evaluate(&run_data(10_000, 7), &mut workspace).expect("valid");
+    let other = evaluate(&run_data(10_000, 8), &mut workspace).expect("valid");
+    let t = base.totals;
+    assert_eq!(t.sperling.to_bits(), 0x4016_f79a_5737_daff);
+    assert_eq!(t.wear_n_per_m2.to_bits(), 0x4061_f043_8e8c_85e8);
+    assert_eq!(t.noise_db.to_bits(), 0x4084_6a57_eda3_9bef);
+    assert_eq!(t.stress_pa.to_bits(), 0x406c_b905_0193_6643);
+    let o = monorail_metrics::Objective::paper().evaluate(&base, &other).expect("valid");
+    assert_eq!(o.g[0].to_bits(), 0x3ff0_0195_f9e6_793a);
+    assert_eq!(o.ob.to_bits(), 0x3ff0_0065_7e79_9e4e);
+}

@@ -213,3 +213,81 @@ fn deserialised_params_are_validated() {
         .is_err()
     );
 }
+
+#[test]
+fn tread_wear_rate_is_the_frictional_work_per_metre_over_the_tread_area() {
+    // |F_x s_x| + |F_y s_y| = 20 N in contact, 0 out of it (δ ≤ 0) for a quarter of the record:
+    // E′ = 15 N (J/m), and the tread area is 2πRH whatever the deflection.
+    let n = 400;
+    let delta: Vec<f64> =
+        (0..n).map(|i| if i % 4 == 0 { -0.001 } else { 0.02 + 1e-5 * i as f64 }).collect();
+    let report = tyre_report(&delta, &[1000.0; 400], &[500.0; 400], &[0.01; 400], &[-0.02; 400])
+        .expect("valid");
+    assert!(rel_diff(report.frictional_work_per_distance_n, 15.0) < 1e-14);
+    let tread = std::f64::consts::TAU * R * H;
+    assert!(rel_diff(report.tread_wear_rate_n_per_m2, 15.0 / tread) < 1e-14);
+    // Unlike WI, it does not fall when the same forces act on a larger patch.
+    let deep = tyre_report(&[0.1; 400], &[1000.0; 400], &[500.0; 400], &[0.01; 400], &[-0.02; 400])
+        .expect("valid");
+    let shallow =
+        tyre_report(&[0.01; 400], &[1000.0; 400], &[500.0; 400], &[0.01; 400], &[-0.02; 400])
+            .expect("valid");
+    assert_eq!(deep.tread_wear_rate_n_per_m2, shallow.tread_wear_rate_n_per_m2);
+    assert!(deep.wear_index_n_per_m2 < 0.5 * shallow.wear_index_n_per_m2);
+}
+
+#[test]
+fn noise_energy_ratio_is_ten_to_the_level_change_over_ten() {
+    // Two tyres; the energy total is Σp²_rms and its ratio to a baseline's is 10^(ΔL/10) of the
+    // energetic-sum level L = 10·log10(Σ10^(L_k/10)) (both tyres above the 0 dB floor).
+    let n = 5000;
+    let run_of = |amplitude: f64| {
+        let d1: Vec<f64> = sinusoid(n, FS, amplitude, 7.0, 0.0).iter().map(|d| d + 0.02).collect();
+        let d2: Vec<f64> =
+            sinusoid(n, FS, 0.5 * amplitude, 11.0, 0.3).iter().map(|d| d + 0.03).collect();
+        let zero = vec![0.0; n];
+        let quiet = sinusoid(n, FS, 0.01, 2.0, 0.0);
+        let points = [SensorPointRecord { lateral_m_per_s2: &quiet, vertical_m_per_s2: &quiet }];
+        let params = TyreMetricParams::new(R, H, V0).expect("valid tyre");
+        let tyres = [
+            TyreRecord {
+                radial_deflection_m: &d1,
+                fx_n: &zero,
+                fy_n: &zero,
+                sx: &zero,
+                sy: &zero,
+                params,
+            },
+            TyreRecord {
+                radial_deflection_m: &d2,
+                fx_n: &zero,
+                fy_n: &zero,
+                sx: &zero,
+                sy: &zero,
+                params,
+            },
+        ];
+        let run = RunRecord {
+            sample_rate_hz: FS,
+            sensor_points: &points,
+            tyres: &tyres,
+            components: &[],
+        };
+        MetricsWorkspace::new(&MetricsConfig::project_default())
+            .expect("valid")
+            .evaluate(&run)
+            .expect("valid")
+    };
+    let (base, loud) = (run_of(1e-4), run_of(1e-3));
+    let level = |r: &monorail_metrics::PerformanceReport| {
+        10.0 * r.tyres.iter().map(|t| 10f64.powf(t.noise_level_db / 10.0)).sum::<f64>().log10()
+    };
+    let ratio = loud.totals.noise_energy_pa2 / base.totals.noise_energy_pa2;
+    // dB → energy → dB round trips lose ~1e-15 relative per step.
+    assert!(rel_diff(ratio, 10f64.powf((level(&loud) - level(&base)) / 10.0)) < 1e-12);
+    // Ten times the deflection swing is ≈ 100 times the energy (≈ +20 dB), while the paper's
+    // ratio of dB sums moves by about 15 %.
+    assert!(ratio > 90.0 && ratio < 110.0, "{ratio}");
+    let db_ratio = loud.totals.noise_db / base.totals.noise_db;
+    assert!(db_ratio < 1.3, "{db_ratio}");
+}
