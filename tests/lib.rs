@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 
 /// The library crates in stack order: each may depend only on crates earlier in this list.
-pub const STACK: [&str; 9] = [
+pub const STACK: [&str; 10] = [
     "monorail-batch",
     "monorail-tyre",
     "monorail-track",
@@ -14,13 +14,14 @@ pub const STACK: [&str; 9] = [
     "monorail-metrics",
     "monorail-sensitivity",
     "monorail-anneal",
+    "monorail-mpi",
     "monorail-vehicle",
     "monorail-study",
 ];
 
 /// Crates that are generic and self-contained: they depend on no other `monorail-*` crate but
 /// the shared batch-evaluation protocol ([`PROTOCOL`]).
-pub const GENERIC: [&str; 2] = ["monorail-sensitivity", "monorail-anneal"];
+pub const GENERIC: [&str; 3] = ["monorail-sensitivity", "monorail-anneal", "monorail-mpi"];
 
 /// The batch-evaluation protocol that the generic crates share.
 pub const PROTOCOL: &str = "monorail-batch";

@@ -41,27 +41,27 @@ pub(crate) struct AnnealArgs {
     #[arg(long, value_name = "NAME")]
     function: String,
     /// Dimension D [default: 34 for eq50, else 10].
-    #[arg(long, value_name = "D")]
+    #[arg(long, value_name = "D", allow_hyphen_values = true)]
     dim: Option<usize>,
     /// Optimiser.
     #[arg(long, value_enum, default_value_t = AlgorithmArg::Mssa)]
     algorithm: AlgorithmArg,
     /// Chains (mssa) or population size (ga) [default: 5 chains, population 100].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     starts: Option<usize>,
     /// Evaluation budget E; MSSA/SA fit L_k so the whole schedule cools down within it
     /// [default: the schedule's own length; GA: 1000 generations].
-    #[arg(long, value_name = "E")]
+    #[arg(long, value_name = "E", allow_hyphen_values = true)]
     budget: Option<u64>,
     /// Master seed.
-    #[arg(long, value_name = "S", default_value_t = 0)]
+    #[arg(long, value_name = "S", default_value_t = 0, allow_hyphen_values = true)]
     seed: u64,
     /// MSSA/SA schedule.
     #[arg(long, value_enum, default_value_t = PresetArg::Default)]
     preset: PresetArg,
     /// Worker threads for batch evaluation [default: sequential — a test function costs far
     /// less than handing a batch to a thread pool].
-    #[arg(long)]
+    #[arg(long, value_parser = crate::limits::parse_threads, allow_hyphen_values = true)]
     threads: Option<NonZeroUsize>,
 }
 
@@ -84,11 +84,54 @@ struct AnnealOutput {
     wall_s: f64,
 }
 
+/// Refuses (before anything is allocated) a run whose memory or evaluations × dimensions are
+/// above the limits in force (see [`crate::limits`]).
+fn check_size(args: &AnnealArgs, dim: usize) -> anyhow::Result<()> {
+    let starts = args.starts.unwrap_or(match args.algorithm {
+        AlgorithmArg::Ga => 100,
+        _ => 5,
+    }) as f64;
+    let evaluations = match args.budget {
+        Some(budget) => budget as f64,
+        None => match args.algorithm {
+            // GaConfig::standard: 1000 generations.
+            AlgorithmArg::Ga => 1e3 * starts,
+            _ => {
+                let preset = match args.preset {
+                    PresetArg::Paper => anneal::Preset::Paper,
+                    PresetArg::Default => anneal::Preset::Default,
+                };
+                let config = anneal::MssaConfig::preset(preset, dim.max(1), args.seed);
+                let levels = config.n_levels().unwrap_or(150) as f64;
+                starts * (1.0 + 20.0 + levels * f64::from(config.trials_per_level))
+            }
+        },
+    };
+    let d = dim as f64;
+    // Per chain or individual: current, best, proposal and scratch vectors of dim f64 each.
+    let memory = starts * d * 8.0 * 8.0 + 64.0 * 1024.0 * 1024.0;
+    crate::limits::check(
+        "anneal",
+        &crate::limits::Estimate {
+            memory_bytes: memory,
+            work: evaluations * d,
+            work_unit: "evaluations × dimensions",
+            detail: format!(
+                "{} evaluations of a {dim}-dimensional function, {} chains or individuals",
+                crate::limits::fmt_count(evaluations),
+                starts
+            ),
+            knobs: "--dim, --starts or --budget".to_owned(),
+        },
+    )
+}
+
 /// Runs `cargo xtask anneal`.
 pub(crate) fn run(args: AnnealArgs) -> anyhow::Result<()> {
     let function: anneal::TestFunction =
         args.function.parse().map_err(|err: anneal::AnnealError| input_error(err.to_string()))?;
     let dim = args.dim.or(function.fixed_dim()).unwrap_or(10);
+    check_size(&args, dim)?;
     let problem =
         anneal::TestProblem::new(function, dim).map_err(|err| input_error(err.to_string()))?;
     let parallelism = match args.threads {

@@ -67,19 +67,19 @@ pub(crate) struct CalibrateArgs {
     #[arg(long, value_name = "FILE")]
     catalogue: Option<PathBuf>,
     /// Simulated duration per run, s [default: the vehicle file's].
-    #[arg(long, value_name = "T", allow_negative_numbers = true)]
+    #[arg(long, value_name = "T", allow_hyphen_values = true)]
     duration_s: Option<f64>,
     /// Annealing starts.
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = 4, allow_hyphen_values = true)]
     starts: usize,
     /// Evaluation budget of the annealing (each evaluation runs every measured speed once).
-    #[arg(long, default_value_t = 240)]
+    #[arg(long, default_value_t = 240, allow_hyphen_values = true)]
     budget: u64,
     /// Seed of the annealing.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
     seed: u64,
     /// Worker threads [default: all cores].
-    #[arg(long)]
+    #[arg(long, value_parser = crate::limits::parse_threads, allow_hyphen_values = true)]
     threads: Option<NonZeroUsize>,
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "out/calibrate")]
@@ -94,13 +94,13 @@ pub(crate) struct CalibrateArgs {
     #[arg(long, value_name = "NAME=X,...", value_delimiter = ',', requires = "write_synthetic")]
     truth: Vec<String>,
     /// Synthetic data: speeds, km/h.
-    #[arg(long, value_delimiter = ',', default_value = "40,50,60", allow_negative_numbers = true)]
+    #[arg(long, value_delimiter = ',', default_value = "40,50,60", allow_hyphen_values = true)]
     speeds: Vec<f64>,
     /// Synthetic data: relative standard deviation of the measurement noise.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     noise_rel: f64,
     /// Synthetic data: seed of the noise.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
     noise_seed: u64,
 }
 
@@ -193,6 +193,43 @@ struct CalibrationFile {
     wall_time_s: f64,
 }
 
+/// Refuses a calibration whose runs (`n_evaluations` of every speed in `speeds_kmh`,
+/// `threads` at once) exceed the limits in force (see [`crate::limits`]); `source` names where
+/// the speeds came from. Non-positive speeds are left to the calibration's own checks.
+fn check_size(
+    base: &VehicleDescription,
+    speeds_kmh: &[f64],
+    n_evaluations: f64,
+    threads: usize,
+    source: &str,
+) -> anyhow::Result<()> {
+    let mut worst: Option<crate::limits::Estimate> = None;
+    let mut work = 0.0;
+    for &v in speeds_kmh.iter().filter(|v| v.is_finite() && **v > 0.0) {
+        let mut description = base.clone();
+        description.run.speed_m_per_s = kmh_to_m_per_s(v);
+        let estimate = crate::limits::vehicle_runs(
+            &description,
+            n_evaluations,
+            threads,
+            &format!("--budget, --duration-s or {source}"),
+        );
+        work += estimate.work;
+        if worst.as_ref().is_none_or(|w| estimate.memory_bytes > w.memory_bytes) {
+            worst = Some(estimate);
+        }
+    }
+    match worst {
+        Some(mut estimate) => {
+            estimate.work = work;
+            estimate.detail =
+                format!("{} speed(s); the largest: {}", speeds_kmh.len(), estimate.detail);
+            crate::limits::check("calibrate", &estimate)
+        }
+        None => Ok(()),
+    }
+}
+
 /// Runs `cargo xtask calibrate`.
 pub(crate) fn run(args: CalibrateArgs) -> anyhow::Result<()> {
     let progress = Progress::init(args.quiet);
@@ -210,6 +247,7 @@ pub(crate) fn run(args: CalibrateArgs) -> anyhow::Result<()> {
         .map_err(|message| input_error(format!("--duration-s: {message}")))?;
     let (pool, n_threads) = pipeline::thread_pool(args.threads)?;
     if let Some(path) = &args.write_synthetic {
+        check_size(&base, &args.speeds, 1.0, n_threads, "--speeds")?;
         return pool.install(|| write_synthetic(&args, path, &catalogue, &base));
     }
     let measurements_path = args.measurements.as_deref().expect("invariant: clap requires it");
@@ -229,6 +267,14 @@ pub(crate) fn run(args: CalibrateArgs) -> anyhow::Result<()> {
     let model = Calibration::new(base.clone(), params.clone(), measurements.clone())
         .context("setting up the calibration")?;
     let speeds_kmh = model.speeds_kmh().to_vec();
+    check_size(
+        &base,
+        &speeds_kmh,
+        args.budget as f64 + 2.0,
+        n_threads,
+        "the measurements' speeds",
+    )?;
+    let _lock = crate::output::lock_output_dir(&args.out, "--out")?;
     let dim = params.len();
     let config = model.default_schedule(args.starts, args.budget, args.seed);
     tracing::info!(

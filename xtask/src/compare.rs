@@ -31,7 +31,7 @@ use crate::{
 #[derive(Debug, clap::Args)]
 pub(crate) struct CompareArgs {
     /// Seeds per algorithm (0, 1, …, K − 1).
-    #[arg(long, value_name = "K", default_value_t = 10)]
+    #[arg(long, value_name = "K", default_value_t = 10, allow_hyphen_values = true)]
     seeds: u64,
     /// Target values of Eq. (50) (its minimum on [−5, 5]³⁴ is −849.098).
     #[arg(
@@ -215,6 +215,33 @@ pub(crate) fn run(args: CompareArgs) -> anyhow::Result<()> {
     if args.targets.is_empty() || args.targets.iter().any(|t| !t.is_finite()) {
         return Err(input_error("--targets must be finite numbers"));
     }
+    // Per seed: the two MSSA presets and the GA on the 34-dimensional Eq. (50).
+    let per_seed: f64 = [anneal::Preset::Default, anneal::Preset::Paper]
+        .iter()
+        .map(|&preset| {
+            let config = anneal::MssaConfig::preset(preset, 34, 0);
+            let levels = config.n_levels().unwrap_or(150) as f64;
+            config.n_starts as f64 * (21.0 + levels * f64::from(config.trials_per_level))
+        })
+        .sum::<f64>()
+        + anneal::GaConfig::standard(0).max_evaluations.map_or(1e5, |e| e as f64);
+    let evaluations = args.seeds as f64 * per_seed;
+    crate::limits::check(
+        "compare-sa-ga",
+        &crate::limits::Estimate {
+            // Each run keeps its trace of (evaluations, time, best) points.
+            memory_bytes: evaluations * 24.0 + 64.0 * 1024.0 * 1024.0,
+            work: evaluations * 34.0,
+            work_unit: "evaluations × dimensions",
+            detail: format!(
+                "{} seed(s) × three optimisers, {} evaluations of the 34-dimensional Eq. (50)",
+                args.seeds,
+                crate::limits::fmt_count(evaluations)
+            ),
+            knobs: "--seeds".to_owned(),
+        },
+    )?;
+    let _lock = crate::output::lock_output_dir(&args.out, "--out")?;
     let problem = anneal::TestProblem::new(anneal::TestFunction::Eq50, 34)
         .context("building Eq. (50) on [-5, 5]^34")?;
     let mut mssa_default = Vec::new();
@@ -296,8 +323,6 @@ pub(crate) fn run(args: CompareArgs) -> anyhow::Result<()> {
     let ga_over_mssa_time_ratio =
         (0..args.targets.len()).map(|t| (args.targets[t], ratio(0, t), ratio(1, t))).collect();
 
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))?;
     for (by_time, file, x_label) in [
         (false, "convergence.svg", "objective evaluations"),
         (true, "convergence_time.svg", "wall time (s), sequential evaluation"),

@@ -3,7 +3,8 @@
 //! Reads parameter vectors — JSON lines (`{"front.air_spring.cz": 0.2, …}`, one object per
 //! line) or CSV with a header of catalogue names — from a file or standard input, and writes one
 //! JSON line per vector: its index, x by name, ob, g₁…g₄ (Eqs. 33–37), each constraint's margin
-//! (limit − value, m; negative = violated) and the status (`ok`, `infeasible` or `failed` with
+//! (static deflection limits: limit − value, m; the vehicle's constraints: (limit − value)/limit;
+//! negative = violated) and the status (`ok`, `infeasible` or `failed` with
 //! the reason). The configuration is the one `optimise` reads (`--config`, `--preset`): the same
 //! vehicle, baseline, track seeds (common random numbers) and constraints, so a value here is
 //! exactly the value `optimise` would record for the same x. Parameters a vector does not name
@@ -17,13 +18,12 @@ use std::{
 };
 
 use anyhow::Context;
-use monorail_metrics::Objective;
 use monorail_study::{
     config::DeflectionLimits,
     driver::ScoredModel,
-    objective::{StaticDeflections, VehicleObjective, metrics_config, static_deflections},
+    objective::{CONSTRAINT_NAMES, StaticDeflections, VehicleObjective, static_deflections},
 };
-use monorail_vehicle::{ParamId, VehicleDescription};
+use monorail_vehicle::VehicleDescription;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -32,9 +32,6 @@ use crate::{
     output::{input_error, write_atomic},
     pipeline::{self, config::PresetArg},
 };
-
-/// Largest input accepted, bytes (a million vectors of 34 values fit in far less).
-const MAX_INPUT_BYTES: u64 = 256 * 1024 * 1024;
 
 /// Flags of `cargo xtask evaluate`.
 #[derive(Debug, clap::Args)]
@@ -55,7 +52,7 @@ pub(crate) struct EvaluateArgs {
     #[arg(long, value_name = "FILE", default_value = "-")]
     out: PathBuf,
     /// Worker threads [default: all cores]. Results do not depend on it.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::limits::parse_threads, allow_hyphen_values = true)]
     threads: Option<NonZeroUsize>,
     /// Answer each JSON line of standard input as soon as it arrives (one result line per
     /// input line, flushed), for an optimiser that drives this process interactively.
@@ -187,35 +184,26 @@ fn parse_json_line(
     Ok(x)
 }
 
-/// Reads the input (bounded in size), from a file or standard input.
-fn read_input(path: &PathBuf) -> anyhow::Result<(String, String)> {
-    let mut text = String::new();
+/// Reads the input (bounded in size by `--max-input-mib`), from a file or standard input.
+fn read_input(path: &std::path::Path) -> anyhow::Result<(String, String)> {
+    let max_bytes = crate::limits::get().max_input_bytes;
     if path.as_os_str() == "-" {
+        let mut text = String::new();
         std::io::stdin()
             .lock()
-            .take(MAX_INPUT_BYTES + 1)
+            .take(max_bytes.saturating_add(1))
             .read_to_string(&mut text)
             .map_err(|err| input_error(format!("standard input: {err}")))?;
-        anyhow::ensure!(
-            (text.len() as u64) <= MAX_INPUT_BYTES,
-            input_error(format!("standard input: larger than {MAX_INPUT_BYTES} bytes"))
-        );
+        if (text.len() as u64) > max_bytes {
+            return Err(crate::pipeline::input::too_large(
+                "standard input",
+                text.len() as u64,
+                max_bytes,
+            ));
+        }
         return Ok((text, "standard input".to_owned()));
     }
-    let file = std::fs::File::open(path)
-        .map_err(|err| input_error(format!("{}: {err}", path.display())))?;
-    let mut reader = std::io::BufReader::new(file).take(MAX_INPUT_BYTES + 1);
-    reader
-        .read_to_string(&mut text)
-        .map_err(|err| input_error(format!("{}: {err}", path.display())))?;
-    if (text.len() as u64) > MAX_INPUT_BYTES {
-        return Err(input_error(format!(
-            "{}: larger than {MAX_INPUT_BYTES} bytes",
-            path.display()
-        )));
-    }
-    let _ = reader.fill_buf();
-    Ok((text, path.display().to_string()))
+    Ok((crate::pipeline::input::read_text(path)?, path.display().to_string()))
 }
 
 /// The margins (limit − value) of the active static-deflection limits, by config field.
@@ -257,18 +245,23 @@ pub(crate) fn run(args: EvaluateArgs) -> anyhow::Result<()> {
     };
     let base = VehicleDescription::from_toml_str(&context.vehicle_toml)
         .context("the resolved vehicle description")?;
-    let ids: Vec<ParamId> = names.iter().map(|n| n.parse()).collect::<Result<_, _>>()?;
     let limits = config.constraints.max_static_deflection_m;
+    // One row per line, so the stream's size is not known: check one row's cost there.
+    let n_rows = if args.stream { 1 } else { vectors.len() };
+    crate::limits::check(
+        "evaluate",
+        &crate::limits::vehicle_runs(
+            &base,
+            (n_rows * context.track_seeds.len().max(1) * config.objective.scenarios.len().max(1))
+                as f64,
+            crate::limits::pool_size(args.threads),
+            "the number of input vectors, simulation.duration_s or --threads",
+        ),
+    )?;
     let (pool, _) = pipeline::thread_pool(args.threads)?;
     let results = pool.install(|| -> anyhow::Result<Vec<Evaluated>> {
-        let model = VehicleObjective::new(
-            base,
-            ids,
-            context.track_seeds.clone(),
-            metrics_config(config.objective.sensor_aggregation),
-            Objective::new(config.objective.weights)?,
-        )?
-        .with_limits(limits);
+        let model =
+            VehicleObjective::from_config(base, config, &names, context.track_seeds.clone())?;
         if args.stream {
             return stream(&model, &names, &bounds, limits).map(|()| Vec::new());
         }
@@ -307,7 +300,7 @@ fn stream(
     let mut index = 0;
     for (line_idx, line) in stdin.lock().lines().enumerate() {
         let line = line.map_err(|err| input_error(format!("standard input: {err}")))?;
-        if line.len() as u64 > MAX_INPUT_BYTES {
+        if line.len() as u64 > crate::limits::get().max_input_bytes {
             return Err(input_error(format!("standard input: line {} is too long", line_idx + 1)));
         }
         // Parse errors of one line are answered on that line; the stream goes on.
@@ -372,7 +365,12 @@ fn evaluate_one(
         Ok(scores) => {
             out.ob = Some(scores.ob);
             out.g = Some(scores.g);
-            if out.constraint_margins.values().any(|m| m.as_f64().is_some_and(|m| m < 0.0)) {
+            for (name, margin) in CONSTRAINT_NAMES.iter().zip(scores.margins.iter().flatten()) {
+                out.constraint_margins.insert((*name).to_owned(), serde_json::Value::from(*margin));
+            }
+            if !scores.feasible()
+                || out.constraint_margins.values().any(|m| m.as_f64().is_some_and(|m| m < 0.0))
+            {
                 out.status = "infeasible";
             }
         }

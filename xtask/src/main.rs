@@ -5,13 +5,16 @@
 //! [cargo-xtask](https://github.com/matklad/cargo-xtask) convention; the alias is in
 //! `.cargo/config.toml` and builds in release mode.
 //!
-//! Exit codes: 0 success, 2 bad input (flags, files, parameter names, bounds), 1 any other
-//! failure.
+//! Exit codes: 0 success, 2 bad input (flags, files, parameter names, bounds, resource limits,
+//! a busy output directory), 130 stopped by Ctrl-C / SIGTERM (optimise: after its checkpoint),
+//! 1 any other failure.
 
 mod anneal;
 mod calibrate;
 mod compare;
 mod evaluate;
+mod interrupt;
+mod limits;
 mod modes;
 mod optimise;
 mod output;
@@ -38,6 +41,9 @@ static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Resource limits (global flags, see docs/pipelines.md "Limits").
+    #[command(flatten)]
+    limits: limits::LimitArgs,
 }
 
 /// The pipelines, one module each.
@@ -69,9 +75,30 @@ enum Command {
     Tyre(tyre::TyreArgs),
 }
 
+impl Command {
+    /// The command's name, as typed.
+    fn name(&self) -> &'static str {
+        match self {
+            Command::Anneal(_) => "anneal",
+            Command::CompareSaGa(_) => "compare-sa-ga",
+            Command::Evaluate(_) => "evaluate",
+            Command::Track(_) => "track",
+            Command::Calibrate(_) => "calibrate",
+            Command::Modes(_) => "modes",
+            Command::Optimise(_) => "optimise",
+            Command::Report(_) => "report",
+            Command::Simulate(_) => "simulate",
+            Command::Sensitivity(_) => "sensitivity",
+            Command::Sperling(_) => "sperling",
+            Command::Tyre(_) => "tyre",
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let res: anyhow::Result<()> = match cli.command {
+    interrupt::install(cli.command.name());
+    let res: anyhow::Result<()> = limits::install(&cli.limits).and_then(|()| match cli.command {
         Command::Anneal(args) => anneal::run(args),
         Command::CompareSaGa(args) => compare::run(args),
         Command::Evaluate(args) => evaluate::run(args),
@@ -84,12 +111,18 @@ fn main() -> ExitCode {
         Command::Simulate(args) => simulate::run(args),
         Command::Sperling(args) => sperling::run(args),
         Command::Tyre(args) => tyre::run(args),
-    };
+    });
     match res {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
             eprintln!("error: {err:#}");
-            if output::is_input_error(&err) { ExitCode::from(2) } else { ExitCode::from(1) }
+            if output::is_interrupted(&err) {
+                ExitCode::from(interrupt::EXIT_CODE)
+            } else if output::is_input_error(&err) {
+                ExitCode::from(2)
+            } else {
+                ExitCode::from(1)
+            }
         }
     }
 }

@@ -47,8 +47,30 @@ pub(crate) fn run(args: ModesArgs) -> anyhow::Result<()> {
     if let Some(case) = args.load_case {
         description.vehicle.payload.load_case = case;
     }
-    let mut model = VehicleModel::new(&description).context("building the vehicle model")?;
-    let modal = model.modal_analysis().context("modal analysis")?;
+    // The model builds its guideway for the run in the file: bound it like one run.
+    crate::limits::check(
+        "modes",
+        &crate::limits::Estimate {
+            work: 0.0,
+            ..crate::limits::vehicle_runs(
+                &description,
+                1.0,
+                1,
+                "run.duration_s or run.speed_m_per_s, or raise irregularity.sample_spacing_m",
+            )
+        },
+    )?;
+    let _lock = crate::output::lock_output_dir(&args.out, "--out")?;
+    let source = args
+        .vehicle
+        .as_ref()
+        .map_or_else(|| "embedded default vehicle".to_owned(), |p| p.display().to_string());
+    // Every failure here comes from the description: bad input naming it.
+    let bad = |err: monorail_vehicle::VehicleError| {
+        crate::output::input_error(format!("{source}: {err}"))
+    };
+    let mut model = VehicleModel::new(&description).map_err(bad)?;
+    let modal = model.modal_analysis().map_err(bad)?;
     let car_idx = model.car_body().free_index().context("the car body is not a free body")?;
     let body_name = |id| {
         model

@@ -16,12 +16,14 @@ use std::{
     collections::BTreeMap,
     num::NonZeroUsize,
     path::{Path, PathBuf},
+    sync::{Arc, atomic::Ordering},
     time::Instant,
 };
 
 use anyhow::Context;
-use monorail_metrics::{Objective, PerformanceReport};
-use monorail_vehicle::{ParamId, VehicleDescription, VehicleModel, correction_factor};
+use monorail_metrics::PerformanceReport;
+use monorail_study::{StudyError, driver::OptimiserState};
+use monorail_vehicle::{VehicleDescription, VehicleModel, correction_factor};
 use serde::{Deserialize, Serialize};
 
 use crate::{
@@ -39,8 +41,9 @@ use crate::{
         progress::{DriverBars, Progress},
         tables,
         vehicle::{
+            CONSTRAINT_DESCRIPTIONS, CONSTRAINT_NAMES, HoldoutCheck, ScenarioScores,
             StaticDeflections, VehicleObjective, apply_simulation, check_record_length,
-            metrics_config, static_deflections,
+            design_variables, static_deflections,
         },
     },
     plot::{BarChart, LineChart, Series},
@@ -56,10 +59,10 @@ pub(crate) struct OptimiseArgs {
     #[arg(long, value_enum)]
     preset: Option<PresetArg>,
     /// Worker threads [default: all cores]. Results do not depend on it.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::limits::parse_threads, allow_hyphen_values = true)]
     threads: Option<NonZeroUsize>,
     /// Master seed (overrides the config's `seed`).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     seed: Option<u64>,
     /// Continue the interrupted run in DIR (its `checkpoint/`); config, preset and seed come
     /// from the checkpoint. Output goes to DIR unless --out is given.
@@ -68,7 +71,7 @@ pub(crate) struct OptimiseArgs {
     /// Stop (resumably) after this many iterations (the efficient optimiser) or temperature
     /// levels (MSSA), e.g. to split a long run; 0 stops after the baseline and the selection
     /// step, before any optimiser evaluation.
-    #[arg(long, value_name = "K")]
+    #[arg(long, value_name = "K", allow_hyphen_values = true)]
     stop_after_levels: Option<u32>,
     /// Output directory [default: out/optimise, or the --resume DIR].
     #[arg(long, value_name = "DIR")]
@@ -128,6 +131,20 @@ pub(crate) fn prepare_inputs(
     if let Err(message) = check_record_length(&description) {
         return Err(source.error("simulation.duration_s", message));
     }
+    // One run's record and guideway, before the static solve below builds a model of it.
+    crate::limits::check(
+        "optimise",
+        &crate::limits::Estimate {
+            work: 0.0,
+            ..crate::limits::vehicle_runs(
+                &description,
+                1.0,
+                1,
+                "simulation.duration_s or simulation.speed_kmh, or raise \
+                 irregularity.sample_spacing_m",
+            )
+        },
+    )?;
     let limits = config.constraints.max_static_deflection_m;
     if limits.any() {
         // The baseline is the first recorded point and the fallback answer: it must be feasible.
@@ -142,21 +159,22 @@ pub(crate) fn prepare_inputs(
             ));
         }
     }
-    let parameters = catalogue
-        .entries()
-        .iter()
-        .map(|entry| {
-            let name = entry.id.to_string();
-            let [x_min, x_max] =
-                config.selection.bounds.get(&name).copied().unwrap_or([entry.x_min, entry.x_max]);
-            ParameterSpec { name, x_min, x_max }
-        })
-        .collect();
+    let parameters =
+        design_variables(&catalogue, config.objective.symmetric_bogies, &config.selection.bounds)
+            .into_iter()
+            .map(|(spec, _)| spec)
+            .collect();
     let track_seeds = if config.simulation.track_seeds.is_empty() {
         vec![description.irregularity.seed]
     } else {
         config.simulation.track_seeds.clone()
     };
+    if let Some(seed) = config.objective.holdout_seeds.iter().find(|s| track_seeds.contains(s)) {
+        return Err(source.error(
+            "objective.holdout_seeds",
+            format!("seed {seed} is also the search's track seed: a hold-out seed must be unseen"),
+        ));
+    }
     let vehicle_source = config
         .vehicle
         .description
@@ -177,6 +195,127 @@ pub(crate) fn prepare_inputs(
     })
 }
 
+/// The error (exit code 130) of a run stopped by a signal after its checkpoint.
+fn interrupted_error(out: &Path, n_records: Option<usize>) -> anyhow::Error {
+    let count = n_records.map_or_else(String::new, |n| format!(" ({n} records)"));
+    crate::output::interrupted(format!(
+        "interrupted: the checkpoint in {} holds every evaluation so far{count}; continue with \
+         `cargo xtask optimise --resume {}`",
+        out.join("checkpoint").display(),
+        out.display()
+    ))
+}
+
+/// A fresh run into a directory that holds an unfinished run (a checkpoint but no result)
+/// would discard that run's work: refuse, and say what to do.
+fn refuse_unfinished(out: &Path) -> anyhow::Result<()> {
+    let meta = out.join("checkpoint").join("meta.json");
+    if meta.is_file() && !out.join("result.json").is_file() {
+        return Err(input_error(format!(
+            "--out {dir}: holds an unfinished run ({} without a result.json); continue it with \
+             `cargo xtask optimise --resume {dir}`, choose another --out, or delete {} to \
+             discard it",
+            meta.display(),
+            out.join("checkpoint").display(),
+            dir = out.display()
+        )));
+    }
+    Ok(())
+}
+
+/// Checks the optimiser state of a checkpoint against the selected parameters' ranges.
+fn validate_optimiser(
+    optimiser: &OptimiserState,
+    selection: &[usize],
+    bounds: &[(f64, f64)],
+    dir: &Path,
+) -> anyhow::Result<()> {
+    let lower = selection.iter().map(|&i| bounds[i].0).collect();
+    let upper = selection.iter().map(|&i| bounds[i].1).collect();
+    let file = dir.join("state.json");
+    let corrupt = |err: &dyn std::fmt::Display| {
+        input_error(format!(
+            "--resume: {}: field `optimiser`: {err}; the checkpoint was edited or is corrupt \
+             (start afresh without --resume, or restore the directory)",
+            file.display()
+        ))
+    };
+    let anneal_bounds = monorail_anneal::Bounds::new(lower, upper).map_err(|e| corrupt(&e))?;
+    match optimiser {
+        OptimiserState::Mssa(state) => state.validate(&anneal_bounds),
+        OptimiserState::Efficient(state) => state.validate(&anneal_bounds),
+    }
+    .map_err(|e| corrupt(&e))
+}
+
+/// `--resume DIR` must name an optimise output directory with a checkpoint: say what to do
+/// when it does not.
+fn check_resume_dir(dir: &Path) -> anyhow::Result<()> {
+    if !dir.is_dir() {
+        return Err(input_error(format!(
+            "--resume {}: not a directory; give the --out directory of an interrupted optimise \
+             run",
+            dir.display()
+        )));
+    }
+    let meta = dir.join("checkpoint").join("meta.json");
+    if !meta.is_file() {
+        let hint = if dir.join("meta.json").is_file() {
+            format!(
+                "this looks like a checkpoint directory itself: give its parent, `--resume {}`",
+                dir.parent().map_or_else(|| ".".into(), |p| p.display().to_string())
+            )
+        } else {
+            format!(
+                "no run has checkpointed there (a run checkpoints after its baseline and during \
+                 its Sobol step); start afresh with `cargo xtask optimise --out {}`",
+                dir.display()
+            )
+        };
+        return Err(input_error(format!(
+            "--resume {}: no checkpoint ({} is missing); {hint}",
+            dir.display(),
+            meta.display()
+        )));
+    }
+    Ok(())
+}
+
+/// The cost of an optimise run: the baseline, the Sobol design (if it runs), the planned
+/// annealing evaluations (`annealing` false: none) and the best point's re-run, each on every
+/// track seed.
+fn estimate(
+    context: &RunContext,
+    base: &VehicleDescription,
+    threads: Option<NonZeroUsize>,
+    annealing: bool,
+) -> crate::limits::Estimate {
+    let config = &context.config;
+    let n_params = context.parameters.len() as f64;
+    let sobol = match config.selection.method {
+        config::SelectionMethod::Sobol => config.selection.samples as f64 * (n_params + 2.0),
+        config::SelectionMethod::Given => 0.0,
+    };
+    let annealing =
+        if annealing { 1.0 + config.annealing.planned_evaluations() as f64 } else { 0.0 };
+    let evaluations = 1.0 + sobol + annealing;
+    // Each evaluation runs every duty-cycle scenario on every track seed.
+    let runs = evaluations
+        * context.track_seeds.len().max(1) as f64
+        * config.objective.scenarios.len().max(1) as f64;
+    let mut estimate = crate::limits::vehicle_runs(
+        base,
+        runs,
+        crate::limits::pool_size(threads),
+        "simulation.duration_s, selection.samples, annealing.max_evaluations, the track seeds \
+         or --threads",
+    );
+    // The evaluation log: every record's x and scores, and its CSV.
+    estimate.memory_bytes +=
+        evaluations * (n_params + 8.0) * (8.0 + crate::limits::BYTES_PER_CSV_VALUE);
+    estimate
+}
+
 /// Wall time of each step, s.
 #[derive(Debug, Default, Serialize)]
 struct Timings {
@@ -193,7 +332,10 @@ pub(crate) fn run(args: OptimiseArgs) -> anyhow::Result<()> {
     let started = Instant::now();
     let (context, resume_meta) = match &args.resume {
         Some(dir) => {
-            let meta: Meta = checkpoint::read_meta(&dir.join("checkpoint"))?;
+            check_resume_dir(dir)?;
+            let meta: Meta = checkpoint::read_meta(&dir.join("checkpoint"), |c: &RunContext| {
+                c.parameters.len()
+            })?;
             (meta.context.clone(), Some(meta))
         }
         None => (prepare(&args)?, None),
@@ -206,11 +348,14 @@ pub(crate) fn run(args: OptimiseArgs) -> anyhow::Result<()> {
     let config = &context.config;
     let base = VehicleDescription::from_toml_str(&context.vehicle_toml)
         .map_err(|err| input_error(format!("--resume: vehicle in the checkpoint: {err}")))?;
-    let ids: Vec<ParamId> =
-        context.parameters.iter().map(|p| p.name.parse()).collect::<Result<_, _>>().map_err(
-            |err| input_error(format!("--resume: parameter list in the checkpoint: {err}")),
-        )?;
-    let objective = Objective::new(config.objective.weights).context("objective weights")?;
+    crate::limits::check("optimise", &estimate(&context, &base, args.threads, true))?;
+    let _lock = crate::output::lock_output_dir(&out, "--out")?;
+    if args.resume.is_none() {
+        refuse_unfinished(&out)?;
+    }
+    // Ctrl-C from here on: finish the batch, checkpoint it, stop (see crate::interrupt).
+    let stop = crate::interrupt::checkpointing();
+    let names: Vec<String> = context.parameters.iter().map(|p| p.name.clone()).collect();
     let (pool, n_threads) = pipeline::thread_pool(args.threads)?;
     let bars = DriverBars::new(&progress);
     let settings = DriverSettings {
@@ -223,6 +368,8 @@ pub(crate) fn run(args: OptimiseArgs) -> anyhow::Result<()> {
     };
     let checkpoint_dir = out.join("checkpoint");
     let mut timings = Timings::default();
+    // Records a resumed run took over from its checkpoint (not evaluated by this process).
+    let mut n_resumed = 0usize;
 
     let outcome = pool.install(|| -> anyhow::Result<(Outcome, VehicleObjective)> {
         let t = Instant::now();
@@ -233,14 +380,12 @@ pub(crate) fn run(args: OptimiseArgs) -> anyhow::Result<()> {
             base.run.speed_m_per_s * 3.6,
             n_threads
         );
-        let model = VehicleObjective::new(
+        let model = VehicleObjective::from_config(
             base.clone(),
-            ids.clone(),
+            config,
+            &names,
             context.track_seeds.clone(),
-            metrics_config(config.objective.sensor_aggregation),
-            objective,
-        )?
-        .with_limits(config.constraints.max_static_deflection_m);
+        )?;
         timings.baseline_s = t.elapsed().as_secs_f64();
         let b = &model.baselines()[0];
         tracing::info!(
@@ -252,36 +397,82 @@ pub(crate) fn run(args: OptimiseArgs) -> anyhow::Result<()> {
             b.totals.noise_db,
             b.totals.stress_pa
         );
+        let interrupted = |err: StudyError| match err {
+            StudyError::Interrupted { n_records } => interrupted_error(&out, Some(n_records)),
+            other => anyhow::Error::new(other),
+        };
         let (start, mut writer) = match (&resume_meta, &args.resume) {
             (Some(meta), Some(resume_dir)) => {
-                let (state, records) = checkpoint::read_state(&resume_dir.join("checkpoint"))?;
-                let writer = if checkpoint_dir == resume_dir.join("checkpoint") {
-                    CheckpointWriter::new(&checkpoint_dir, state.n_chunks, state.n_records)
+                let resume_checkpoint = resume_dir.join("checkpoint");
+                let bounds: Vec<(f64, f64)> =
+                    context.parameters.iter().map(|p| (p.x_min, p.x_max)).collect();
+                let (state, records, digest) = checkpoint::read_state(&resume_checkpoint, &bounds)?;
+                if let (Some(optimiser), Some(selection)) = (&state.optimiser, &meta.selection) {
+                    validate_optimiser(optimiser, selection, &bounds, &resume_checkpoint)?;
+                }
+                n_resumed = records.len();
+                let mut writer = if checkpoint_dir == resume_checkpoint {
+                    CheckpointWriter::resume(&checkpoint_dir, &state, digest)
                 } else {
                     // Resuming into another directory: start its checkpoint with a copy.
-                    let mut writer = CheckpointWriter::new(&checkpoint_dir, 0, 0);
-                    writer.write_meta(&meta.context, &meta.selection, meta.sensitivity.as_ref())?;
+                    let mut writer = CheckpointWriter::staged(&out)?;
+                    writer.write_meta(
+                        &meta.context,
+                        meta.selection.as_deref(),
+                        meta.sensitivity.as_ref(),
+                    )?;
                     writer.write(&records, state.optimiser.as_ref())?;
                     writer
-                };
-                let start = Start {
-                    selection: meta.selection.clone(),
-                    sensitivity: meta.sensitivity.clone(),
-                    records,
-                    state: state.optimiser,
+                }
+                .with_stop_flag(Arc::clone(&stop));
+                let start = match &meta.selection {
+                    Some(selection) => Start {
+                        selection: selection.clone(),
+                        sensitivity: meta.sensitivity.clone(),
+                        records,
+                        state: state.optimiser,
+                    },
+                    None => {
+                        // Interrupted in the Sobol step: replay its records, evaluate the rest.
+                        let t = Instant::now();
+                        let (head, done) = records.split_at(records.len().min(1));
+                        let (selection, sensitivity, sobol_records) = driver::select_checkpointed(
+                            &model,
+                            &settings,
+                            head,
+                            done.to_vec(),
+                            Some(&mut writer),
+                        )
+                        .map_err(interrupted)?;
+                        timings.sensitivity_s = t.elapsed().as_secs_f64();
+                        let mut records = head.to_vec();
+                        records.extend(sobol_records);
+                        writer.write_meta(&context, Some(&selection), sensitivity.as_ref())?;
+                        writer.write(&records, None)?;
+                        Start { selection, sensitivity, records, state: None }
+                    }
                 };
                 (start, writer)
             }
             _ => {
                 let t = Instant::now();
+                // The checkpoint is staged and swaps in complete, after the baseline: a failed
+                // fresh run never destroys the last good one (see pipeline::checkpoint).
+                let mut writer = CheckpointWriter::staged(&out)?.with_stop_flag(Arc::clone(&stop));
+                writer.write_meta::<_, SensitivitySummary>(&context, None, None)?;
                 let mut records = vec![driver::baseline(&model, &settings)?];
-                let (selection, sensitivity, sobol_records) = driver::select(&model, &settings)?;
+                writer.write(&records, None)?;
+                let (selection, sensitivity, sobol_records) = driver::select_checkpointed(
+                    &model,
+                    &settings,
+                    &records,
+                    Vec::new(),
+                    Some(&mut writer),
+                )
+                .map_err(interrupted)?;
                 records.extend(sobol_records);
                 timings.sensitivity_s = t.elapsed().as_secs_f64();
-                // A fresh run replaces any old checkpoint in OUT.
-                let _ = std::fs::remove_file(checkpoint_dir.join("state.json"));
-                let mut writer = CheckpointWriter::new(&checkpoint_dir, 0, 0);
-                writer.write_meta(&context, &selection, sensitivity.as_ref())?;
+                writer.write_meta(&context, Some(&selection), sensitivity.as_ref())?;
                 writer.write(&records, None)?;
                 (Start { selection, sensitivity, records, state: None }, writer)
             }
@@ -293,6 +484,16 @@ pub(crate) fn run(args: OptimiseArgs) -> anyhow::Result<()> {
     })?;
     let (outcome, model) = outcome;
     let finished = match outcome {
+        Outcome::Stopped { levels } if stop.load(Ordering::SeqCst) => {
+            let steps = match config.annealing.algorithm {
+                config::AlgorithmChoice::Mssa => "temperature levels",
+                config::AlgorithmChoice::Efficient => "iterations",
+            };
+            return Err(interrupted_error(&out, None).context(format!(
+                "interrupted during the optimiser, after {levels} complete {steps} (checkpointed \
+                 after the last evaluated batch)"
+            )));
+        }
         Outcome::Stopped { levels } => {
             println!(
                 "optimise: stopped after {levels} {}; continue with \
@@ -308,21 +509,32 @@ pub(crate) fn run(args: OptimiseArgs) -> anyhow::Result<()> {
         Outcome::Finished(finished) => finished,
     };
     let t = Instant::now();
-    let best = pool.install(|| BestRun::new(&model, &finished))?;
+    let best = pool.install(|| BestRun::new(&model, &finished, &config.objective.holdout_seeds))?;
     write_outputs(&out, &context, &model, &finished, &best)?;
     timings.outputs_s = t.elapsed().as_secs_f64();
     timings.total_s = started.elapsed().as_secs_f64();
-    write_run_json(&out, &context, &finished, &timings, n_threads, args.resume.as_deref())?;
+    write_run_json(
+        &out,
+        &context,
+        &finished,
+        &timings,
+        n_threads,
+        args.resume.as_deref(),
+        n_resumed,
+    )?;
     crate::report::write_report(&out)?;
     print_summary(&out, &context, &finished, &best, &timings);
     Ok(())
 }
 
-/// The best point re-run on every track seed: full reports and the tyre / component names.
+/// The best point re-run on every track seed: full reports and the tyre / component names,
+/// each scenario's scores, and the hold-out check.
 struct BestRun {
     x: Vec<f64>,
     scores: Scores,
     reports: Vec<PerformanceReport>,
+    scenarios: Vec<ScenarioScores>,
+    holdout: Option<HoldoutCheck>,
     baseline_names: RunNames,
     deflection_before: StaticDeflections,
     deflection_after: StaticDeflections,
@@ -335,17 +547,31 @@ struct RunNames {
 }
 
 impl BestRun {
-    fn new(model: &VehicleObjective, finished: &Finished) -> anyhow::Result<Self> {
+    fn new(
+        model: &VehicleObjective,
+        finished: &Finished,
+        holdout_seeds: &[u64],
+    ) -> anyhow::Result<Self> {
+        use monorail_study::driver::ScoredModel as _;
         let record = &finished.records[finished.best_record];
         let x = record.x.clone();
-        let reports = model.reports_at(&x).context("re-running the best point")?;
-        let scores = model.scores_of(&reports)?;
+        let scores = model.evaluate(&x).context("re-running the best point")?;
         // The run is deterministic: the re-run must reproduce the recorded scores exactly.
         anyhow::ensure!(
             Some(scores) == record.scores,
             "the re-run of the best point gave {scores:?}, the optimiser recorded {:?}",
             record.scores
         );
+        let reports = model.reports_at(&x).context("re-running the best point")?;
+        let (_, scenarios) = model.scenario_scores_at(&x)?;
+        let holdout = if holdout_seeds.is_empty() {
+            None
+        } else {
+            tracing::info!(
+                "hold-out: the best design on track seeds {holdout_seeds:?}, every scenario"
+            );
+            Some(model.holdout(&x, holdout_seeds).context("the hold-out check")?)
+        };
         let vehicle = VehicleModel::new(model.base())?;
         let baseline_names = RunNames {
             tyres: vehicle.tyres().iter().map(|t| t.name.clone()).collect(),
@@ -353,7 +579,16 @@ impl BestRun {
         };
         let deflection_before = static_deflections(model.base())?;
         let deflection_after = static_deflections(&model.description_at(&x)?)?;
-        Ok(Self { x, scores, reports, baseline_names, deflection_before, deflection_after })
+        Ok(Self {
+            x,
+            scores,
+            reports,
+            scenarios,
+            holdout,
+            baseline_names,
+            deflection_before,
+            deflection_after,
+        })
     }
 }
 
@@ -392,10 +627,62 @@ struct ParameterChange {
     after: f64,
 }
 
+/// A constraint's margin (limit − value)/limit at a point (≥ 0: satisfied).
+#[derive(Debug, Serialize)]
+struct ConstraintReport {
+    name: &'static str,
+    limits: &'static str,
+    margin: f64,
+    satisfied: bool,
+    /// Within [`ACTIVE_MARGIN`] of its limit: the constraint shapes the optimum.
+    active: bool,
+}
+
+/// A margin below this fraction of the limit makes a constraint active.
+const ACTIVE_MARGIN: f64 = 0.02;
+
+/// An exponent within this fraction of its range of a bound is "at the bound".
+const AT_BOUND_FRACTION: f64 = 0.01;
+
+fn constraint_reports(scores: &Scores) -> Vec<ConstraintReport> {
+    let Some(margins) = scores.margins else { return Vec::new() };
+    CONSTRAINT_NAMES
+        .iter()
+        .zip(CONSTRAINT_DESCRIPTIONS)
+        .zip(margins)
+        .map(|((&name, limits), margin)| ConstraintReport {
+            name,
+            limits,
+            margin,
+            satisfied: margin >= 0.0,
+            active: margin < ACTIVE_MARGIN,
+        })
+        .collect()
+}
+
+/// The hold-out check in result.json.
+#[derive(Debug, Serialize)]
+struct HoldoutReport {
+    track_seeds: Vec<u64>,
+    ob: f64,
+    g: [f64; 4],
+    /// (hold-out ob − search ob)/search ob.
+    ob_relative_change: f64,
+    all_constraints_satisfied: bool,
+    constraints: Vec<ConstraintReport>,
+    scenarios: Vec<ScenarioScores>,
+}
+
 /// `result.json`.
 #[derive(Debug, Serialize)]
 struct ResultFile {
     schema_version: u32,
+    metric_forms: monorail_metrics::MetricForms,
+    scenarios: Vec<ScenarioScores>,
+    constraints: Vec<ConstraintReport>,
+    exponents_at_bound: Vec<String>,
+    n_exponents_at_bound: usize,
+    holdout: Option<HoldoutReport>,
     ob: f64,
     g1: f64,
     g2: f64,
@@ -437,11 +724,12 @@ fn result_file(
     let mut best_x = BTreeMap::new();
     let mut parameters = Vec::new();
     for &idx in &finished.selection {
-        let id = model.ids()[idx];
+        let variable = &model.variables()[idx];
+        let id = variable.ids[0];
         let x = best.x[idx];
-        best_x.insert(id.to_string(), x);
+        best_x.insert(variable.name.clone(), x);
         parameters.push(ParameterChange {
-            name: id.to_string(),
+            name: variable.name.clone(),
             unit: id.unit(),
             x,
             factor: correction_factor(x),
@@ -450,8 +738,23 @@ fn result_file(
         });
     }
     let seeds = model.track_seeds();
+    let exponents_at_bound = at_bound(context, finished, &best.x);
     Ok(ResultFile {
-        schema_version: 1,
+        schema_version: 2,
+        metric_forms: model.objective().forms(),
+        scenarios: best.scenarios.clone(),
+        constraints: constraint_reports(&best.scores),
+        n_exponents_at_bound: exponents_at_bound.len(),
+        exponents_at_bound,
+        holdout: best.holdout.as_ref().map(|h| HoldoutReport {
+            track_seeds: h.track_seeds.clone(),
+            ob: h.scores.ob,
+            g: h.scores.g,
+            ob_relative_change: (h.scores.ob - s.ob) / s.ob,
+            all_constraints_satisfied: h.scores.feasible(),
+            constraints: constraint_reports(&h.scores),
+            scenarios: h.scenarios.clone(),
+        }),
         ob: s.ob,
         g1: s.g[0],
         g2: s.g[1],
@@ -483,6 +786,26 @@ fn result_file(
         evaluations: finished.records.len(),
         track_seeds: seeds.to_vec(),
     })
+}
+
+/// The selected exponents within [`AT_BOUND_FRACTION`] of their range of a bound, as
+/// `name (lower)` / `name (upper)`.
+fn at_bound(context: &RunContext, finished: &Finished, x: &[f64]) -> Vec<String> {
+    finished
+        .selection
+        .iter()
+        .filter_map(|&idx| {
+            let p = &context.parameters[idx];
+            let tol = AT_BOUND_FRACTION * (p.x_max - p.x_min);
+            if x[idx] <= p.x_min + tol {
+                Some(format!("{} (lower)", p.name))
+            } else if x[idx] >= p.x_max - tol {
+                Some(format!("{} (upper)", p.name))
+            } else {
+                None
+            }
+        })
+        .collect()
 }
 
 fn write_outputs(
@@ -793,6 +1116,7 @@ fn write_run_json(
     timings: &Timings,
     threads: usize,
     resumed_from: Option<&Path>,
+    n_resumed: usize,
 ) -> anyhow::Result<()> {
     let records = &finished.records;
     let invalid: Vec<&String> = records.iter().filter_map(|r| r.error.as_ref()).collect();
@@ -841,8 +1165,10 @@ fn write_run_json(
             .map(|&i| context.parameters[i].name.clone())
             .collect(),
         wall_time_s: timings,
+        // Only the evaluations of this process over its own wall time: a resumed run's
+        // earlier records took their time in the earlier process.
         evaluations_per_s: if evaluated_now > 0.0 {
-            records.len() as f64 / evaluated_now
+            records.len().saturating_sub(n_resumed) as f64 / evaluated_now
         } else {
             0.0
         },
@@ -879,9 +1205,43 @@ fn print_summary(
             correction_factor(best.x[idx])
         );
     }
+    let reports = constraint_reports(&s);
+    if !reports.is_empty() {
+        println!("  constraint margins (limit - value)/limit, active below {ACTIVE_MARGIN}:");
+        for c in &reports {
+            let flag = if !c.satisfied {
+                "  VIOLATED"
+            } else if c.active {
+                "  active"
+            } else {
+                ""
+            };
+            println!("    {:<34} {:+.4}{flag}", c.name, c.margin);
+        }
+    }
+    let bound = at_bound(context, finished, &best.x);
+    println!(
+        "  exponents at a bound: {} of {}{}",
+        bound.len(),
+        finished.selection.len(),
+        if bound.is_empty() { String::new() } else { format!(" ({})", bound.join(", ")) }
+    );
+    if let Some(h) = &best.holdout {
+        let worst = h.scores.worst_margin().map_or(String::new(), |(i, m)| {
+            format!("; smallest margin {} {m:+.4}", CONSTRAINT_NAMES[i])
+        });
+        println!(
+            "  hold-out (track seeds {:?}, every scenario): ob = {:.4} ({:+.1} % vs the search's), \
+             constraints {}{worst}",
+            h.track_seeds,
+            h.scores.ob,
+            100.0 * (h.scores.ob - s.ob) / s.ob,
+            if h.scores.feasible() { "all satisfied" } else { "VIOLATED" },
+        );
+    }
     let (b, a) = (best.deflection_before, best.deflection_after);
     println!(
-        "  largest static tyre deflection, mm (not in the objective): driving {:.1} -> {:.1}, \
+        "  largest static tyre deflection at the base load case, mm: driving {:.1} -> {:.1}, \
          guide {:.1} -> {:.1}, stable {:.1} -> {:.1}",
         1e3 * b.driving_m,
         1e3 * a.driving_m,
@@ -957,13 +1317,13 @@ pub(crate) fn run_sensitivity(args: VehicleSensitivityArgs) -> anyhow::Result<()
     let config = &context.config;
     let base = VehicleDescription::from_toml_str(&context.vehicle_toml)
         .context("invariant: the prepared vehicle parses")?;
-    let ids: Vec<ParamId> = context
-        .parameters
-        .iter()
-        .map(|p| p.name.parse())
-        .collect::<Result<_, _>>()
-        .context("invariant: catalogue names parse")?;
-    let objective = Objective::new(config.objective.weights).context("objective weights")?;
+    // No annealing here: only the baseline and the Sobol design.
+    crate::limits::check("sensitivity", &estimate(&context, &base, args.threads, false))?;
+    let _lock = crate::output::lock_output_dir(&args.out, "--out")?;
+    let names: Vec<String> = context.parameters.iter().map(|p| p.name.clone()).collect();
+    // The Sobol step analyses the unconstrained model: no margins to compute.
+    let mut unconstrained = config.clone();
+    unconstrained.constraints.enabled = false;
     let (pool, _) = pipeline::thread_pool(args.threads)?;
     let bars = DriverBars::new(&progress);
     let settings = DriverSettings {
@@ -975,12 +1335,11 @@ pub(crate) fn run_sensitivity(args: VehicleSensitivityArgs) -> anyhow::Result<()
         progress: &bars,
     };
     let (selected, summary, records) = pool.install(|| -> anyhow::Result<_> {
-        let model = VehicleObjective::new(
+        let model = VehicleObjective::from_config(
             base,
-            ids,
+            &unconstrained,
+            &names,
             context.track_seeds.clone(),
-            metrics_config(config.objective.sensor_aggregation),
-            objective,
         )?;
         let mut records = vec![driver::baseline(&model, &settings)?];
         let (selected, summary, sobol_records) = driver::select(&model, &settings)?;
@@ -990,7 +1349,6 @@ pub(crate) fn run_sensitivity(args: VehicleSensitivityArgs) -> anyhow::Result<()
     let summary = summary.context("invariant: the Sobol step returns its summary")?;
     let out = &args.out;
     write_sensitivity(out, &summary)?;
-    let names: Vec<String> = context.parameters.iter().map(|p| p.name.clone()).collect();
     write_atomic(
         &out.join("evaluations.csv"),
         tables::evaluations_csv(&records, None, &names, None).as_bytes(),

@@ -25,9 +25,85 @@ pub(crate) fn input_error(message: impl Into<String>) -> anyhow::Error {
     anyhow::Error::new(InputError(message.into()))
 }
 
+/// Marks a run stopped by SIGINT / SIGTERM after its checkpoint (exit code 130).
+#[derive(Debug)]
+pub(crate) struct Interrupted(pub(crate) String);
+
+impl fmt::Display for Interrupted {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Interrupted {}
+
+/// Builds an `anyhow::Error` that exits with code 130 (128 + SIGINT).
+pub(crate) fn interrupted(message: impl Into<String>) -> anyhow::Error {
+    anyhow::Error::new(Interrupted(message.into()))
+}
+
+/// Whether any error in the chain is an [`Interrupted`].
+pub(crate) fn is_interrupted(err: &anyhow::Error) -> bool {
+    err.chain().any(|cause| cause.downcast_ref::<Interrupted>().is_some())
+}
+
 /// Whether any error in the chain is an [`InputError`].
 pub(crate) fn is_input_error(err: &anyhow::Error) -> bool {
     err.chain().any(|cause| cause.downcast_ref::<InputError>().is_some())
+}
+
+/// An output directory checked (a directory, writable) and locked for the whole run: the
+/// advisory lock on `DIR/.lock` is released when this is dropped or the process ends, however
+/// it ends. Two runs into one directory would mix their files; the second is refused.
+#[derive(Debug)]
+pub(crate) struct OutputLock {
+    _file: fs::File,
+}
+
+/// Checks that `dir` is (or can be created as) a writable directory and takes its lock, before
+/// any computation. `flag` names the option the directory came from (e.g. `--out`).
+pub(crate) fn lock_output_dir(dir: &Path, flag: &str) -> anyhow::Result<OutputLock> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(input_error(format!(
+            "{flag} {}: exists and is not a directory; choose a directory",
+            dir.display()
+        )));
+    }
+    fs::create_dir_all(dir).map_err(|err| {
+        input_error(format!("{flag} {}: cannot create the directory: {err}", dir.display()))
+    })?;
+    let path = dir.join(".lock");
+    let file = fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .map_err(|err| input_error(format!("{flag} {}: not writable: {err}", dir.display())))?;
+    match file.try_lock() {
+        Ok(()) => {}
+        Err(fs::TryLockError::WouldBlock) => {
+            return Err(input_error(format!(
+                "{flag} {}: another run is writing there (it holds {}); wait for it to finish \
+                 or choose another {flag}",
+                dir.display(),
+                path.display()
+            )));
+        }
+        Err(fs::TryLockError::Error(err)) => {
+            return Err(input_error(format!(
+                "{flag} {}: cannot lock {}: {err}",
+                dir.display(),
+                path.display()
+            )));
+        }
+    }
+    // The lock file itself proves the directory writable; a probe write catches a full or
+    // read-only file system before the run rather than after it.
+    let probe = dir.join(format!(".probe.{}", std::process::id()));
+    fs::write(&probe, b"probe")
+        .map_err(|err| input_error(format!("{flag} {}: not writable: {err}", dir.display())))?;
+    let _ = fs::remove_file(&probe);
+    Ok(OutputLock { _file: file })
 }
 
 /// Writes `bytes` to `path` atomically: a temporary file in the same directory, then `rename`.

@@ -30,6 +30,14 @@ pub(crate) struct ReportArgs {
 
 /// Runs `cargo xtask report DIR`.
 pub(crate) fn run(args: ReportArgs) -> anyhow::Result<()> {
+    if !args.dir.is_dir() {
+        return Err(crate::output::input_error(format!(
+            "{}: not a directory; give an output directory of simulate, calibrate, sensitivity \
+             or optimise",
+            args.dir.display()
+        )));
+    }
+    let _lock = crate::output::lock_output_dir(&args.dir, "DIR")?;
     let path = write_report(&args.dir)?;
     println!("report: {}", path.display());
     Ok(())
@@ -140,8 +148,7 @@ fn text_cell(text: &str) -> String {
 /// Reads and parses a JSON file of `dir`.
 fn read_json(dir: &Path, name: &str) -> anyhow::Result<Value> {
     let path = dir.join(name);
-    let text =
-        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let text = crate::pipeline::input::read_text(&path)?;
     serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))
 }
 
@@ -171,8 +178,7 @@ fn read_csv_opt(dir: &Path, name: &str) -> anyhow::Result<Option<Csv>> {
     if !path.is_file() {
         return Ok(None);
     }
-    let text =
-        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let text = crate::pipeline::input::read_text(&path)?;
     let mut lines = text.lines().filter(|l| !l.trim().is_empty() && !l.starts_with('#'));
     let header = lines.next().map(split_csv).unwrap_or_default();
     Ok(Some(Csv { header, rows: lines.map(split_csv).collect() }))
@@ -189,8 +195,7 @@ fn inline_svg(dir: &Path, name: &str) -> anyhow::Result<Option<String>> {
     if !path.is_file() {
         return Ok(None);
     }
-    let text =
-        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let text = crate::pipeline::input::read_text(&path)?;
     let start =
         text.find("<svg").with_context(|| format!("{}: no <svg> element", path.display()))?;
     // Inside HTML the SVG namespace is implied; dropping the attribute leaves the page

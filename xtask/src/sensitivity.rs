@@ -68,26 +68,31 @@ pub(crate) struct SensitivityArgs {
     #[arg(long, requires = "vehicle")]
     quiet: bool,
     /// G-function coefficients a1,a2,… (non-negative; small means influential).
-    #[arg(long, value_delimiter = ',', default_value = "0,1,4.5,9,99,99,99,99")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "0,1,4.5,9,99,99,99,99",
+        allow_hyphen_values = true
+    )]
     g_coeffs: Vec<f64>,
     /// Base sample size N (a power of two keeps Sobol' balance); N(D + 2) model runs
     /// [default: 8192; with --vehicle the config's `selection.samples`].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     samples: Option<usize>,
     /// Seed of the scrambling and the bootstrap [default: 0; with --vehicle the config's].
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     seed: Option<u64>,
     /// Bootstrap resamples for the confidence intervals (0 disables them).
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = 100, allow_hyphen_values = true)]
     resamples: usize,
     /// Confidence level of the intervals.
-    #[arg(long, default_value_t = 0.95)]
+    #[arg(long, default_value_t = 0.95, allow_hyphen_values = true)]
     conf_level: f64,
     /// Worker threads [default: all cores].
-    #[arg(long)]
+    #[arg(long, value_parser = crate::limits::parse_threads, allow_hyphen_values = true)]
     threads: Option<NonZeroUsize>,
     /// Parameters to keep in `selection.toml` [default: min(14, D)].
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     top_k: Option<usize>,
     /// Also estimate second-order indices (N(2D + 2) runs).
     #[arg(long)]
@@ -146,7 +151,6 @@ pub(crate) fn run(args: SensitivityArgs) -> anyhow::Result<()> {
         second_order: args.second_order,
         drop_failed: args.drop_failed,
     };
-    let bad = |err: sensitivity::SensitivityError| input_error(err.to_string());
     match args.function {
         FunctionArg::Ishigami => {
             let model = sensitivity::Ishigami::standard();
@@ -160,7 +164,8 @@ pub(crate) fn run(args: SensitivityArgs) -> anyhow::Result<()> {
             print_analytic(&report, &model.analytic());
         }
         FunctionArg::SobolG => {
-            let model = sensitivity::SobolG::new(args.g_coeffs).map_err(bad)?;
+            let model = sensitivity::SobolG::new(args.g_coeffs)
+                .map_err(|err| input_error(format!("--g-coeffs: {err}")))?;
             let report = analyse_model(
                 &model,
                 &model.parameter_space(),
@@ -264,6 +269,31 @@ where
     };
     let layout = sensitivity::DesignLayout::new(settings.samples, n_params, settings.second_order)
         .map_err(|err| input_error(format!("--samples: {err}")))?;
+    let rows = layout.n_rows() as f64;
+    let (k, m, n) = (n_params as f64, output_names.len() as f64, settings.samples as f64);
+    let resamples = settings.resamples as f64;
+    let threads = crate::limits::pool_size(settings.threads) as f64;
+    crate::limits::check(
+        "sensitivity",
+        &crate::limits::Estimate {
+            // The design and its outputs, the bootstrap's index draws per thread and its
+            // resampled indices (first and total order, each output and parameter).
+            memory_bytes: rows * (k + m) * 8.0 * 2.0
+                + threads * n * 8.0 * 4.0
+                + resamples * k * m * 8.0 * 4.0
+                + 64.0 * 1024.0 * 1024.0,
+            work: rows * k + resamples * n * k * m,
+            work_unit: "evaluations × dimensions",
+            detail: format!(
+                "{} design rows of {n_params} parameters, {} bootstrap resamples of N = {}",
+                crate::limits::fmt_count(rows),
+                settings.resamples,
+                settings.samples
+            ),
+            knobs: "--samples, --resamples or the number of --g-coeffs".to_owned(),
+        },
+    )?;
+    let _lock = crate::output::lock_output_dir(out, "--out")?;
     println!(
         "sensitivity: D = {n_params}, N = {}, {} model runs, {} resamples",
         settings.samples,

@@ -16,10 +16,9 @@
 
 use std::{fmt::Write as _, path::PathBuf, time::Instant};
 
-use anyhow::Context;
 use monorail_metrics::{MetricsConfig, PerformanceReport};
 use monorail_track::{WelchConfig, welch_psd};
-use monorail_vehicle::{RunOutput, RunSummary, VehicleModel, WheelKind};
+use monorail_vehicle::{RunOutput, RunSummary, Scenario, VehicleModel, WheelKind};
 use serde::Serialize;
 
 use crate::{
@@ -35,17 +34,20 @@ use crate::{
 /// Flags of `cargo xtask simulate`.
 #[derive(Debug, clap::Args)]
 pub(crate) struct SimulateArgs {
-    /// Vehicle description (TOML) [default: the embedded default vehicle].
+    /// Vehicle description (TOML) [default: the embedded default vehicle, or the scenario's].
     #[arg(long, value_name = "FILE")]
     vehicle: Option<PathBuf>,
+    /// A scenario (TOML, docs/routes.md): route, speed profile, load case, irregularity.
+    #[arg(long, value_name = "FILE", conflicts_with = "speed_kmh")]
+    scenario: Option<PathBuf>,
     /// Running speed, km/h [default: the file's run.speed_m_per_s].
-    #[arg(long, value_name = "V", allow_negative_numbers = true)]
+    #[arg(long, value_name = "V", allow_hyphen_values = true)]
     speed_kmh: Option<f64>,
     /// Simulated duration including the transient, s [default: the file's].
-    #[arg(long, value_name = "T", allow_negative_numbers = true)]
+    #[arg(long, value_name = "T", allow_hyphen_values = true)]
     duration_s: Option<f64>,
     /// Irregularity seed [default: the file's irregularity.seed].
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
     seed: Option<u64>,
     /// Passenger load case AW0, AW1, AW2 or AW3 [default: the file's payload.load_case].
     #[arg(long, value_name = "CASE")]
@@ -79,7 +81,18 @@ struct MetricsFile<'a> {
     /// Limits for constraints: per tyre contact loss, peak and r.m.s. radial load and peak
     /// deflection against its rating; per air spring static shear and stroke range; stops.
     limits: &'a RunSummary,
+    /// The scenario file and name, for a run on a route.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    scenario: Option<ScenarioInfo>,
     wall_time_s: WallTime,
+}
+
+#[derive(Debug, Serialize)]
+struct ScenarioInfo {
+    file: String,
+    name: String,
+    route_length_m: f64,
+    start_station_m: f64,
 }
 
 #[derive(Debug, Serialize)]
@@ -89,11 +102,105 @@ struct WallTime {
     total: f64,
 }
 
+/// RK4's stability limit on the negative real axis, |λ|·h ≤ 2.785 (Hairer & Wanner, Solving
+/// ODEs II, §IV.2); on the imaginary axis it is 2√2 ≈ 2.83, so 2.78 bounds every direction.
+const RK4_STABILITY_LIMIT: f64 = 2.78;
+
+/// A failed run as an input error that says why: a divergence with a step beyond the explicit
+/// integrator's stability limit of the stiffest mode is an integration instability (with the
+/// step that would work); an undetermined equilibrium names its physical causes.
+fn explain_run_error(
+    description: &monorail_vehicle::VehicleDescription,
+    vehicle_name: &str,
+    err: monorail_vehicle::VehicleError,
+) -> anyhow::Error {
+    use monorail_dynamics::DynamicsError;
+    use monorail_vehicle::VehicleError;
+    match &err {
+        VehicleError::Diverged { .. } => {
+            let stiffest = VehicleModel::new(description).ok().and_then(|mut m| {
+                let modal = m.modal_analysis().ok()?;
+                modal
+                    .report
+                    .modes
+                    .iter()
+                    .map(|mode| mode.eigenvalue_re.hypot(mode.eigenvalue_im))
+                    .filter(|l| l.is_finite())
+                    .fold(None, |acc: Option<f64>, l| Some(acc.map_or(l, |a| a.max(l))))
+            });
+            let step = description.run.step_s;
+            match stiffest {
+                Some(lambda) if lambda * step > RK4_STABILITY_LIMIT => {
+                    let limit = RK4_STABILITY_LIMIT / lambda;
+                    // A step a little inside the limit, rounded down to two digits.
+                    let exponent = (0.8 * limit).log10().floor() - 1.0;
+                    let scale = 10f64.powf(exponent);
+                    let suggested = (0.8 * limit / scale).floor() * scale;
+                    input_error(format!(
+                        "{vehicle_name}: integration instability: run.step_s = {step} s is beyond \
+                         the RK4 stability limit {limit:.3e} s of the stiffest mode (|λ| = \
+                         {lambda:.4e} 1/s, {:.1} Hz); set run.step_s to at most {suggested:.2e} s \
+                         (the run reported: {err})",
+                        lambda / (2.0 * std::f64::consts::PI)
+                    ))
+                }
+                Some(lambda) => input_error(format!(
+                    "{vehicle_name}: {err} (the step {step} s is within the RK4 stability limit \
+                     {:.3e} s of the stiffest mode, so this is the vehicle's own motion, not an \
+                     integration instability: check the suspension and tyre parameters)",
+                    RK4_STABILITY_LIMIT / lambda
+                )),
+                None => input_error(format!("{vehicle_name}: {err}")),
+            }
+        }
+        VehicleError::Dynamics(DynamicsError::SingularEquilibrium { .. })
+        | VehicleError::Dynamics(DynamicsError::EquilibriumNotConverged { .. })
+        | VehicleError::EquilibriumNotFound { .. } => input_error(format!(
+            "{vehicle_name}: {err}: the vehicle cannot rest on its supports as described; the \
+             usual physical causes are tyres that bottom out or lift off (a mass too large for \
+             the tyre and spring stiffnesses, a stiffness near 0, or max_deflection_m too \
+             small for the load); check the masses and stiffnesses"
+        )),
+        _ => input_error(format!("{vehicle_name}: {err}")),
+    }
+}
+
 /// Runs `cargo xtask simulate`.
 pub(crate) fn run(args: SimulateArgs) -> anyhow::Result<()> {
     let _progress = Progress::init(args.quiet);
     let started = Instant::now();
-    let mut description = input::load_vehicle(args.vehicle.as_deref())?;
+    let scenario = args.scenario.as_deref().map(load_scenario).transpose()?;
+    let vehicle_path = match (&args.vehicle, &scenario) {
+        (Some(path), _) => Some(path.clone()),
+        (None, Some((path, s))) => s
+            .vehicle_file()
+            .map(|v| path.parent().unwrap_or_else(|| std::path::Path::new(".")).join(v)),
+        (None, None) => None,
+    };
+    let mut description = input::load_vehicle(vehicle_path.as_deref())?;
+    // The vehicle as loaded: a scenario builds its model from this (applying its overrides).
+    let base = description.clone();
+    let scenario = match scenario {
+        Some((path, mut s)) => {
+            // Flags override the scenario's settings.
+            if let Some(t) = args.duration_s {
+                s = s.with_duration_s(t).map_err(|err| {
+                    input_error(format!("--duration-s with {}: {err}", path.display()))
+                })?;
+            }
+            if let Some(case) = args.load_case {
+                s = s.with_load_case(case);
+            }
+            if let Some(seed) = args.seed {
+                s = s.with_irregularity_seed(seed);
+            }
+            description = s
+                .description(&description)
+                .map_err(|err| input_error(format!("{}: {err}", path.display())))?;
+            Some((path, s))
+        }
+        None => None,
+    };
     if let Some(v) = args.speed_kmh {
         if !(v.is_finite() && v > 0.0) {
             return Err(input_error(format!("--speed-kmh must be a positive speed, got {v}")));
@@ -123,8 +230,20 @@ pub(crate) fn run(args: SimulateArgs) -> anyhow::Result<()> {
             .map_or("--duration-s".to_owned(), |p| format!("--duration-s or {}", p.display()));
         input_error(format!("{source}: {message}"))
     })?;
-    let vehicle_name = args
-        .vehicle
+    let mut estimate = crate::limits::vehicle_runs(
+        &description,
+        1.0,
+        1,
+        "--duration-s (or run.duration_s), raise run.step_s, or lower --speed-kmh",
+    );
+    // timeseries.csv is built in memory: about 100 columns of text per recorded sample.
+    estimate.memory_bytes += (description.run.duration_s - description.run.transient_s)
+        * description.run.output_rate_hz
+        * 100.0
+        * crate::limits::BYTES_PER_CSV_VALUE;
+    crate::limits::check("simulate", &estimate)?;
+    let _lock = crate::output::lock_output_dir(&args.out, "--out")?;
+    let vehicle_name = vehicle_path
         .as_ref()
         .map_or_else(|| "embedded default vehicle".to_owned(), |p| p.display().to_string());
     tracing::info!(
@@ -135,21 +254,28 @@ pub(crate) fn run(args: SimulateArgs) -> anyhow::Result<()> {
     );
 
     let t = Instant::now();
-    let mut model = VehicleModel::new(&description).context("building the vehicle model")?;
+    let mut model = match &scenario {
+        Some((_, s)) => s.model(&base),
+        None => VehicleModel::new(&description),
+    }
+    .map_err(|err| explain_run_error(&description, &vehicle_name, err))?;
     let tyre_names: Vec<String> = model.tyres().iter().map(|t| t.name.clone()).collect();
     let component_names: Vec<String> =
         model.gearbox_sets().iter().map(|c| c.name.clone()).collect();
-    let output = model.run().context("running the vehicle")?;
+    let output = model.run().map_err(|err| explain_run_error(&description, &vehicle_name, err))?;
     let run_s = t.elapsed().as_secs_f64();
     let t = Instant::now();
     let report =
         monorail_vehicle::metrics::performance_report(&output, &MetricsConfig::project_default())
-            .context("evaluating the metrics")?;
+            .map_err(|err| input_error(format!("{vehicle_name}: evaluating the metrics: {err}")))?;
     let summary = RunSummary::from_run(&output);
     let metrics_s = t.elapsed().as_secs_f64();
 
     write_timeseries(&args.out.join("timeseries.csv"), &output, &tyre_names)?;
     write_plots(&args.out, &output)?;
+    if let Some((_, s)) = &scenario {
+        write_curving(&args.out, &output, s)?;
+    }
     let file = MetricsFile {
         schema_version: 2,
         vehicle: vehicle_name,
@@ -166,6 +292,12 @@ pub(crate) fn run(args: SimulateArgs) -> anyhow::Result<()> {
         component_names,
         performance: &report,
         limits: &summary,
+        scenario: scenario.as_ref().map(|(path, s)| ScenarioInfo {
+            file: path.display().to_string(),
+            name: s.name().to_owned(),
+            route_length_m: s.route().length_m(),
+            start_station_m: s.start_station_m(),
+        }),
         wall_time_s: WallTime {
             run: run_s,
             metrics: metrics_s,
@@ -203,7 +335,150 @@ pub(crate) fn run(args: SimulateArgs) -> anyhow::Result<()> {
         summary.max_static_shear_ratio(),
         if touched.is_empty() { "none".to_owned() } else { touched.join(", ") }
     );
+    if let Some(c) = &summary.curving {
+        println!(
+            "simulate: curving: swing ≤ {:.2}° (r.m.s. {:.2}°), uncompensated lateral ≤ {:.2} m/s², \
+             guide wheels ≤ {:.0} N (r.m.s. {:.0} N, off the wall {:.2} %), running-tyre slip \
+             angle ≤ {:.3}°, frictional work ≤ {:.0} J per tyre, clearance margin ≥ {:.3} m",
+            c.max_abs_swing_rad.to_degrees(),
+            c.rms_swing_rad.to_degrees(),
+            c.max_abs_uncompensated_lateral_m_per_s2,
+            c.guide_peak_radial_force_n,
+            c.guide_rms_radial_force_n,
+            1e2 * c.guide_contact_loss_fraction,
+            c.running_max_abs_slip_angle_rad.to_degrees(),
+            c.running_frictional_work_j.iter().copied().fold(0.0, f64::max),
+            c.min_clearance_margin_m
+        );
+    }
     println!("results in {}", args.out.display());
+    Ok(())
+}
+
+/// Reads and validates a scenario file (the library names line and segment; exit 2).
+fn load_scenario(path: &std::path::Path) -> anyhow::Result<(PathBuf, Scenario)> {
+    let text = input::read_text(path)?;
+    let scenario = Scenario::from_toml_str(&text)
+        .map_err(|err| input_error(format!("{}: {err}", path.display())))?;
+    Ok((path.to_path_buf(), scenario))
+}
+
+/// `curving.csv` and the plots along the route: swing angle, guide-wheel loads, the plan.
+fn write_curving(
+    out: &std::path::Path,
+    output: &RunOutput,
+    scenario: &Scenario,
+) -> anyhow::Result<()> {
+    let Some(c) = &output.curving else {
+        return Ok(());
+    };
+    let guides: Vec<&monorail_vehicle::TyreSeries> =
+        output.tyres.iter().filter(|t| t.kind == WheelKind::Guide).collect();
+    let mut header = vec![
+        "time_s".to_owned(),
+        "station_m".to_owned(),
+        "speed_m_per_s".to_owned(),
+        "curvature_per_m".to_owned(),
+        "cant_rad".to_owned(),
+        "grade".to_owned(),
+        "swing_rad".to_owned(),
+        "uncompensated_lateral_m_per_s2".to_owned(),
+        "clearance_margin_m".to_owned(),
+    ];
+    let mut columns: Vec<&[f64]> = vec![
+        &output.time_s,
+        &c.station_m,
+        &c.speed_m_per_s,
+        &c.curvature_per_m,
+        &c.cant_rad,
+        &c.grade,
+        &c.swing_rad,
+        &c.uncompensated_lateral_m_per_s2,
+        &c.clearance_margin_m,
+    ];
+    for t in &guides {
+        header.push(format!("{}_radial_force_n", t.name));
+        columns.push(&t.radial_force_n);
+    }
+    let mut text = header.join(",");
+    text.push('\n');
+    for row in 0..output.time_s.len() {
+        for (idx, column) in columns.iter().enumerate() {
+            if idx > 0 {
+                text.push(',');
+            }
+            let _ = write!(text, "{}", column.get(row).copied().unwrap_or(f64::NAN));
+        }
+        text.push('\n');
+    }
+    write_atomic(&out.join("curving.csv"), text.as_bytes())?;
+    let along = |values: &[f64], scale: f64| -> Vec<(f64, f64)> {
+        c.station_m.iter().copied().zip(values.iter().map(|v| v * scale)).collect()
+    };
+    let swing = along(&c.swing_rad, 180.0 / std::f64::consts::PI);
+    // The quasi-static swing of a free pendulum, −atan(a_nc/g) (outward: negative on a left
+    // curve).
+    let quasi_static: Vec<f64> = c
+        .uncompensated_lateral_m_per_s2
+        .iter()
+        .map(|a| -(a / monorail_dynamics::STANDARD_GRAVITY_M_PER_S2).atan())
+        .collect();
+    let a_nc = along(&quasi_static, 180.0 / std::f64::consts::PI);
+    LineChart {
+        title: "Car-body swing relative to the track along the route",
+        x_label: "station, m",
+        y_label: "angle, °",
+        log_x: false,
+        log_y: false,
+        series: vec![
+            Series { name: "swing".to_owned(), points: &swing },
+            Series { name: "−atan(a_nc/g), quasi-static".to_owned(), points: &a_nc },
+        ],
+    }
+    .write_svg(&out.join("curving_swing.svg"))?;
+    let loads: Vec<Vec<(f64, f64)>> =
+        guides.iter().map(|t| along(&t.radial_force_n, 1e-3)).collect();
+    LineChart {
+        title: "Guide-wheel radial loads along the route",
+        x_label: "station, m",
+        y_label: "radial load, kN",
+        log_x: false,
+        log_y: false,
+        series: guides
+            .iter()
+            .zip(&loads)
+            .map(|(t, points)| Series { name: t.name.clone(), points })
+            .collect(),
+    }
+    .write_svg(&out.join("curving_guide_load.svg"))?;
+    let route = scenario.route();
+    let n = (route.length_m() / 1.0).ceil() as usize;
+    let plan: Vec<(f64, f64)> = (0..=n)
+        .map(|k| {
+            let r = route.sample((k as f64).min(route.length_m()));
+            (r.x_m, r.y_m)
+        })
+        .collect();
+    let travelled: Vec<(f64, f64)> = c
+        .station_m
+        .iter()
+        .map(|&s| {
+            let r = route.sample(s);
+            (r.x_m, r.y_m)
+        })
+        .collect();
+    LineChart {
+        title: "Route plan (centreline) and the recorded stretch",
+        x_label: "X, m",
+        y_label: "Y, m",
+        log_x: false,
+        log_y: false,
+        series: vec![
+            Series { name: "route".to_owned(), points: &plan },
+            Series { name: "recorded".to_owned(), points: &travelled },
+        ],
+    }
+    .write_svg(&out.join("route_plan.svg"))?;
     Ok(())
 }
 

@@ -57,7 +57,7 @@ pub(crate) struct SperlingArgs {
     #[arg(long, value_name = "FILE.csv")]
     input: PathBuf,
     /// Sample rate of the records, in Hz.
-    #[arg(long, value_name = "R")]
+    #[arg(long, value_name = "R", allow_hyphen_values = true)]
     rate_hz: f64,
     /// Direction of every analysed column.
     #[arg(long, value_enum, default_value_t = DirectionArg::Vertical)]
@@ -69,15 +69,13 @@ pub(crate) struct SperlingArgs {
     #[arg(long, value_enum, default_value_t = WindowArg::Rect)]
     window: WindowArg,
     /// Segment length, in s (GB/T 5599-2019: 5 s).
-    #[arg(long, value_name = "S", default_value_t = 5.0)]
+    #[arg(long, value_name = "S", default_value_t = 5.0, allow_hyphen_values = true)]
     segment_s: f64,
 }
 
 /// Runs `cargo xtask sperling`: reads the CSV, prints the JSON object to stdout.
 pub(crate) fn run(args: SperlingArgs) -> anyhow::Result<()> {
-    let text = std::fs::read_to_string(&args.input)
-        .with_context(|| format!("reading {}", args.input.display()))
-        .map_err(|err| input_error(format!("{err:#}")))?;
+    let text = crate::pipeline::input::read_text(&args.input)?;
     let table =
         parse_csv(&text).map_err(|err| input_error(format!("{}: {err}", args.input.display())))?;
     let value = analyse(&table, &args)?;
@@ -157,6 +155,18 @@ pub(crate) fn analyse(table: &Table, args: &SperlingArgs) -> anyhow::Result<serd
     };
     if selected.is_empty() {
         return Err(input_error("the CSV has no acceleration column (only `time_s`)"));
+    }
+    if !(args.rate_hz.is_finite() && args.rate_hz > 0.0) {
+        return Err(input_error(format!(
+            "--rate-hz: must be a positive sample rate in Hz, got {}",
+            args.rate_hz
+        )));
+    }
+    if !(args.segment_s.is_finite() && args.segment_s > 0.0) {
+        return Err(input_error(format!(
+            "--segment-s: must be a positive duration in s, got {}",
+            args.segment_s
+        )));
     }
     let config = metrics::SperlingConfig {
         window: match args.window {

@@ -78,29 +78,29 @@ pub(crate) enum SpectrumArg {
 #[derive(Debug, clap::Args)]
 pub(crate) struct TrackArgs {
     /// Track length to synthesise, in m.
-    #[arg(long, value_name = "M", allow_negative_numbers = true, default_value_t = 1000.0)]
+    #[arg(long, value_name = "M", default_value_t = 1000.0, allow_hyphen_values = true)]
     length_m: f64,
     /// Grid spacing, in m (at most λmin/2).
-    #[arg(long, value_name = "M", allow_negative_numbers = true, default_value_t = 0.05)]
+    #[arg(long, value_name = "M", default_value_t = 0.05, allow_hyphen_values = true)]
     spacing_m: f64,
     /// Master seed (rail r uses its own stream derived from it).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true)]
     seed: u64,
     /// Synthesis method.
     #[arg(long, value_enum, default_value = "fft")]
     method: MethodArg,
     /// Harmonics per rail for `--method harmonic` [default: ⌈length·(Ω_hi − Ω_lo)/2π⌉, so the
     /// harmonic spacing resolves the record].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     n_harmonics: Option<usize>,
     /// Spectrum preset for all rails (ignored with `--psd`).
     #[arg(long, value_enum, default_value = "german-low")]
     spectrum: SpectrumArg,
     /// Shortest wavelength λmin, in m (ignored with `--psd`).
-    #[arg(long, value_name = "M", allow_negative_numbers = true, default_value_t = 1.0)]
+    #[arg(long, value_name = "M", default_value_t = 1.0, allow_hyphen_values = true)]
     lambda_min_m: f64,
     /// Longest wavelength λmax, in m (ignored with `--psd`).
-    #[arg(long, value_name = "M", allow_negative_numbers = true, default_value_t = 50.0)]
+    #[arg(long, value_name = "M", default_value_t = 50.0, allow_hyphen_values = true)]
     lambda_max_m: f64,
     /// PSD settings per rail from a TOML file (schema in the module doc / `--help`).
     #[arg(long, value_name = "FILE.toml")]
@@ -240,9 +240,8 @@ fn spectrum_from_toml(
                 input_error(format!("{field}.path is required for kind \"table\""))
             })?;
             let path = base_dir.join(rel);
-            let text = std::fs::read_to_string(&path).map_err(|err| {
-                input_error(format!("{field}.path: reading {}: {err}", path.display()))
-            })?;
+            let text = crate::pipeline::input::read_text(&path)
+                .map_err(|err| input_error(format!("{field}.path: {err:#}")))?;
             Arc::new(
                 track::TabulatedPsd::from_csv_str(&text)
                     .map_err(|err| input_error(format!("{}: {err}", path.display())))?,
@@ -285,8 +284,7 @@ fn rail_spectra(
             (Arc::new(psd) as Arc<dyn track::Psd>, band)
         }));
     };
-    let text = std::fs::read_to_string(path)
-        .map_err(|err| input_error(format!("reading {}: {err}", path.display())))?;
+    let text = crate::pipeline::input::read_text(path)?;
     let file: PsdFile = toml::from_str(&text)
         .map_err(|err| input_error(format!("parsing {}: {err}", path.display())))?;
     let names: Vec<&str> = track::Rail::ALL.iter().map(|r| r.name()).collect();
@@ -338,6 +336,41 @@ struct Summary {
     rails: Vec<RailSummary>,
 }
 
+/// Refuses a guideway whose grid (memory, and the CSV written of it) or synthesis work is above
+/// the limits in force (see [`crate::limits`]). Non-positive or non-finite lengths and spacings
+/// are left to the generator's own errors.
+fn check_size(args: &TrackArgs, method: track::SynthesisMethod) -> anyhow::Result<()> {
+    if !(args.length_m > 0.0 && args.spacing_m > 0.0) {
+        return Ok(());
+    }
+    let points = args.length_m / args.spacing_m + 1.0;
+    let per_point_work = match method {
+        track::SynthesisMethod::Harmonic { n_harmonics } => n_harmonics as f64,
+        _ => points.max(2.0).log2() * 4.0,
+    };
+    crate::limits::check(
+        "track",
+        &crate::limits::Estimate {
+            // The four rails' profiles and FFT buffers, the x column and irregularity.csv's
+            // text (five columns), the Welch estimates.
+            memory_bytes: points
+                * (crate::limits::BYTES_PER_GUIDEWAY_POINT
+                    + 5.0 * 8.0
+                    + 5.0 * crate::limits::BYTES_PER_CSV_VALUE)
+                + 64.0 * 1024.0 * 1024.0,
+            work: points * 4.0 * per_point_work,
+            work_unit: "grid points × harmonics (or × log₂ points)",
+            detail: format!(
+                "{} grid points ({} m at {} m) on four rails",
+                crate::limits::fmt_count(points),
+                args.length_m,
+                args.spacing_m
+            ),
+            knobs: "--length-m, raise --spacing-m or lower --n-harmonics".to_owned(),
+        },
+    )
+}
+
 /// Runs `cargo xtask track`.
 pub(crate) fn run(args: TrackArgs) -> anyhow::Result<()> {
     let spectra = rail_spectra(&args)?;
@@ -357,6 +390,8 @@ pub(crate) fn run(args: TrackArgs) -> anyhow::Result<()> {
             track::SynthesisMethod::Harmonic { n_harmonics }
         }
     };
+    check_size(&args, method)?;
+    let _lock = crate::output::lock_output_dir(&args.out, "--out")?;
     let rails = spectra.clone().map(|(psd, band)| track::RailConfig { psd, band, method });
     let config = track::GuidewayConfig {
         x_start_m: 0.0,
@@ -373,8 +408,6 @@ pub(crate) fn run(args: TrackArgs) -> anyhow::Result<()> {
     let profiles: Vec<Vec<f64>> = track::Rail::ALL.iter().map(|&r| guideway.profile_m(r)).collect();
     let x_m: Vec<f64> = (0..n_points).map(|idx| guideway.grid_x_m(idx)).collect();
 
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))?;
     let mut header = vec!["x_m".to_owned()];
     header.extend(track::Rail::ALL.iter().map(|r| format!("{}_m", r.name())));
     let mut columns = vec![x_m.clone()];

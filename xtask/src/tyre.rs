@@ -43,7 +43,7 @@ pub(crate) enum LawArg {
 pub(crate) struct TyreArgs {
     /// Radial load in N for the F_x and F_y curves; repeat for several loads
     /// [default: 10000, 20000, 35000].
-    #[arg(long = "fz", value_name = "N", allow_negative_numbers = true)]
+    #[arg(long = "fz", value_name = "N", allow_hyphen_values = true)]
     fz: Vec<f64>,
     /// Lateral force law; overrides `lateral_law` in the parameter file [default: fiala].
     #[arg(long, value_enum)]
@@ -59,8 +59,7 @@ pub(crate) struct TyreArgs {
 /// Reads and validates tyre parameters from a TOML file; every failure is bad input (exit 2)
 /// and names the file (and, from serde or the validator, the field).
 fn read_params(path: &Path) -> anyhow::Result<tyre::TyreParams> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|err| input_error(format!("reading {}: {err}", path.display())))?;
+    let text = crate::pipeline::input::read_text(path)?;
     let params: tyre::TyreParams = toml::from_str(&text)
         .map_err(|err| input_error(format!("parsing {}: {err}", path.display())))?;
     params.validate().map_err(|err| {
@@ -171,7 +170,18 @@ pub(crate) fn run(args: TyreArgs) -> anyhow::Result<()> {
     header.push("fz_n".to_string());
     columns.push(fz.clone());
 
+    // Nothing non-finite is written: a load far outside the model's range (say 1e300 N)
+    // overflows the slip or deflection grid.
+    for (name, column) in header.iter().zip(&columns) {
+        if let Some(value) = column.iter().find(|v| !v.is_finite()) {
+            return Err(input_error(format!(
+                "--fz: the largest load {max_load_n} N drives the tyre model out of its range \
+                 (column {name} holds {value}); give loads within the tyre's working range"
+            )));
+        }
+    }
     let out = &args.out;
+    let _lock = crate::output::lock_output_dir(out, "--out")?;
     write_csv_columns(&out.join("tyre_curves.csv"), &header, &columns)?;
     write_json(&out.join("tyre_params.json"), &params)?;
 

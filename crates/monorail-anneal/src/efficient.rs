@@ -519,6 +519,69 @@ impl EfficientState {
         matches!(self.phase, Phase::Finished(_))
     }
 
+    /// Checks a state read from a checkpoint against the problem's box: the checks of
+    /// [`resume_efficient`] (version, box, configuration, lengths, phase), then every field a
+    /// run keeps consistent — points inside the box, values (a number or +∞, the best never
+    /// above the current), counters within the budget, the random stream not stuck. The error
+    /// names the first bad field.
+    pub fn validate(&self, bounds: &Bounds) -> Result<(), AnnealError> {
+        self.check_against(bounds)?;
+        let corrupt = |field| Err(AnnealError::CorruptCheckpoint { field });
+        // A value is a number or +∞ (not yet evaluated / invalid), never NaN or −∞.
+        let value_ok = |v: f64| v.is_finite() || v == f64::INFINITY;
+        let started = self.stats.n_evaluations > 0;
+        if !value_ok(self.current_value) {
+            return corrupt("current_value");
+        }
+        if !value_ok(self.best_value) || self.best_value > self.current_value {
+            return corrupt("best_value");
+        }
+        if started && self.current_value.is_finite() && !bounds.contains(&self.current_x) {
+            return corrupt("current_x");
+        }
+        if self.best_value.is_finite() && !bounds.contains(&self.best_x) {
+            return corrupt("best_x");
+        }
+        let stats = &self.stats;
+        if stats.n_invalid() > stats.n_evaluations
+            || stats.n_batches > stats.n_evaluations
+            || self.best_found_at > stats.n_evaluations
+            || self.config.max_evaluations.is_some_and(|budget| stats.n_evaluations > budget)
+        {
+            return corrupt("stats");
+        }
+        if self.n_local_search_evaluations > stats.n_evaluations
+            || self.iteration_local_evaluations > self.n_local_search_evaluations
+        {
+            return corrupt("n_local_search_evaluations");
+        }
+        if self.restart_iteration > self.iteration_idx
+            || u64::from(self.n_restarts) > self.iteration_idx
+            || self.config.max_iterations.is_some_and(|max| self.iteration_idx > max)
+        {
+            return corrupt("iteration_idx");
+        }
+        if self.history.len() as u64 > self.iteration_idx + 1 {
+            return corrupt("history");
+        }
+        if !(self.temperature.is_finite() && self.temperature > 0.0) {
+            return corrupt("temperature");
+        }
+        if self.chain_visits.iter().any(|v| !v.is_finite()) {
+            return corrupt("chain_visits");
+        }
+        if let Some(ls) = &self.local_search {
+            let steps_ok = ls.steps.iter().all(|h| h.is_finite() && *h >= 0.0);
+            if !bounds.contains(&ls.x) || !value_ok(ls.value) || !steps_ok {
+                return corrupt("local_search");
+            }
+        }
+        if crate::rng::is_stuck(&self.rng) {
+            return corrupt("rng");
+        }
+        Ok(())
+    }
+
     fn check_against(&self, bounds: &Bounds) -> Result<(), AnnealError> {
         if self.version != STATE_VERSION {
             return Err(AnnealError::CorruptCheckpoint { field: "version" });

@@ -174,6 +174,13 @@ impl MssaState {
         }
     }
 
+    /// Checks a state read from a checkpoint against the problem's box: versions, lengths,
+    /// ranges, counters and the chain streams (the check [`resume`] makes); the error names the
+    /// first bad field.
+    pub fn validate(&self, bounds: &Bounds) -> Result<(), AnnealError> {
+        self.check_against(bounds)
+    }
+
     fn check_against(&self, bounds: &Bounds) -> Result<(), AnnealError> {
         if self.version != STATE_VERSION {
             return Err(AnnealError::CorruptCheckpoint { field: "version" });
@@ -189,13 +196,55 @@ impl MssaState {
         if self.chains.len() != self.config.n_starts {
             return Err(AnnealError::CorruptCheckpoint { field: "chains" });
         }
+        let corrupt = |field| Err(AnnealError::CorruptCheckpoint { field });
+        // A value is a number or +∞ (not yet evaluated / invalid), never NaN or −∞.
+        let value_ok = |v: f64| v.is_finite() || v == f64::INFINITY;
+        let started = !matches!(self.phase, Phase::Start);
         for chain in &self.chains {
             if chain.current_x.len() != dim || chain.best_x.len() != dim {
-                return Err(AnnealError::CorruptCheckpoint { field: "chains.x" });
+                return corrupt("chains.x");
+            }
+            // Before the start the points are placeholders; after it every point is in the box.
+            if started && !bounds.contains(&chain.current_x) {
+                return corrupt("chains.current_x");
+            }
+            if started && chain.best_value.is_finite() && !bounds.contains(&chain.best_x) {
+                return corrupt("chains.best_x");
+            }
+            if !value_ok(chain.current_value) {
+                return corrupt("chains.current_value");
+            }
+            if !value_ok(chain.best_value) || chain.best_value > chain.current_value {
+                return corrupt("chains.best_value");
+            }
+            if chain.level_accepted > chain.level_trials || chain.level_invalid > chain.level_trials
+            {
+                return corrupt("chains.level_trials");
+            }
+            if crate::rng::is_stuck(&chain.rng) {
+                return corrupt("chains.rng");
             }
         }
         if self.best_chain >= self.chains.len() {
-            return Err(AnnealError::CorruptCheckpoint { field: "best_chain" });
+            return corrupt("best_chain");
+        }
+        if !value_ok(self.best_value) || self.chains.iter().any(|c| c.best_value < self.best_value)
+        {
+            return corrupt("best_value");
+        }
+        if let Some(n_levels) = self.config.n_levels()
+            && u64::from(self.level_idx) > n_levels
+        {
+            return corrupt("level_idx");
+        }
+        if self.trial_idx > self.config.trials_per_level {
+            return corrupt("trial_idx");
+        }
+        if self.history.len() > self.level_idx as usize + 1 {
+            return corrupt("history");
+        }
+        if !(self.temperature.is_finite() && self.temperature >= 0.0) {
+            return corrupt("temperature");
         }
         if matches!(self.phase, Phase::Anneal)
             && !(self.temperature.is_finite() && self.temperature > 0.0)

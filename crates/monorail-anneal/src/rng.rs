@@ -46,6 +46,14 @@ pub(crate) fn design_stream(seed: u64) -> Xoshiro256PlusPlus {
     rng
 }
 
+/// Whether `rng` is stuck: xoshiro256++ from the all-zero state yields zeros for ever, so a run
+/// from it would never leave its start (only an edited checkpoint holds such a state). Four
+/// zero outputs in a row from any other state has probability 2⁻²⁵⁶.
+pub(crate) fn is_stuck(rng: &Xoshiro256PlusPlus) -> bool {
+    let mut probe = rng.clone();
+    (0..4).all(|_| probe.next_u64() == 0)
+}
+
 /// Uniform on [0, 1): the top 53 bits of one `u64`.
 #[inline]
 pub(crate) fn uniform01(rng: &mut Xoshiro256PlusPlus) -> f64 {

@@ -16,8 +16,11 @@ use crate::{output::input_error, pipeline::input};
 pub(crate) enum PresetArg {
     /// The quick preset (the default).
     Quick,
-    /// The paper's schedule.
+    /// The paper's method: its objective and schedule.
     Paper,
+    /// The quick schedule on the paper's objective (the default before the duty cycle).
+    #[value(name = "quick_paper")]
+    QuickPaper,
 }
 
 impl From<PresetArg> for PresetName {
@@ -25,6 +28,7 @@ impl From<PresetArg> for PresetName {
         match arg {
             PresetArg::Quick => PresetName::Quick,
             PresetArg::Paper => PresetName::Paper,
+            PresetArg::QuickPaper => PresetName::QuickPaper,
         }
     }
 }

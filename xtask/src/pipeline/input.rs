@@ -9,9 +9,56 @@ use monorail_vehicle::{ParameterCatalogue, VehicleDescription, VehicleError};
 
 use crate::output::input_error;
 
-/// Reads a text file; a missing or unreadable file is an input error naming it.
+/// Reads a text file; a missing or unreadable file is an input error naming it. Only regular
+/// files no larger than `--max-input-mib` are read: a directory, FIFO, socket or device
+/// (`/dev/zero`) is refused before it is opened, so nothing blocks or reads without end.
 pub(crate) fn read_text(path: &Path) -> anyhow::Result<String> {
-    std::fs::read_to_string(path).map_err(|err| input_error(format!("{}: {err}", path.display())))
+    read_text_limited(path, crate::limits::get().max_input_bytes)
+}
+
+/// [`read_text`] with an explicit size limit, bytes.
+pub(crate) fn read_text_limited(path: &Path, max_bytes: u64) -> anyhow::Result<String> {
+    use std::io::Read as _;
+    let meta =
+        std::fs::metadata(path).map_err(|err| input_error(format!("{}: {err}", path.display())))?;
+    if !meta.is_file() {
+        let kind = if meta.is_dir() {
+            "a directory"
+        } else {
+            "not a regular file (a FIFO, socket or device)"
+        };
+        return Err(input_error(format!("{}: {kind}; expected a regular file", path.display())));
+    }
+    if meta.len() > max_bytes {
+        return Err(too_large(&path.display().to_string(), meta.len(), max_bytes));
+    }
+    let file = std::fs::File::open(path)
+        .map_err(|err| input_error(format!("{}: {err}", path.display())))?;
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    // The file may grow while it is read: read at most one byte past the limit.
+    file.take(max_bytes.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(|err| input_error(format!("{}: {err}", path.display())))?;
+    if bytes.len() as u64 > max_bytes {
+        return Err(too_large(&path.display().to_string(), bytes.len() as u64, max_bytes));
+    }
+    String::from_utf8(bytes).map_err(|err| {
+        input_error(format!(
+            "{}: not UTF-8 text (invalid byte at offset {})",
+            path.display(),
+            err.utf8_error().valid_up_to()
+        ))
+    })
+}
+
+/// The error of an input larger than the limit.
+pub(crate) fn too_large(name: &str, len: u64, max_bytes: u64) -> anyhow::Error {
+    input_error(format!(
+        "{name}: {} is larger than the input limit of {}; raise it with --max-input-mib {}",
+        crate::limits::human_bytes(len as f64),
+        crate::limits::human_bytes(max_bytes as f64),
+        (len as f64 / (1024.0 * 1024.0)).ceil().max(1.0)
+    ))
 }
 
 /// An input error about field `field` (a dotted path such as `annealing.cooling_factor`) of the

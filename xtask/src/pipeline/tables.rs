@@ -7,7 +7,10 @@ use std::fmt::Write as _;
 use monorail_anneal::{IterationRecord, LevelRecord};
 use monorail_study::driver::OptimiserReport;
 
-use crate::pipeline::evaluations::{EvaluationRecord, Stage};
+use crate::pipeline::{
+    evaluations::{EvaluationRecord, Stage},
+    vehicle::CONSTRAINT_NAMES,
+};
 
 /// Quotes a CSV field when it holds a comma, quote or line break (RFC 4180).
 pub(crate) fn csv_field(text: &str) -> String {
@@ -39,6 +42,9 @@ fn steps_of(records: &[EvaluationRecord], report: Option<&OptimiserReport>) -> V
 /// `evaluations.csv` (all records, `which` = None) or `pareto.csv` (the listed records):
 /// `eval_idx,stage,level,ob,g1_sperling,g2_wear,g3_noise,g4_stress,status,<x of every
 /// parameter>`; `level` is the MSSA temperature level or the efficient optimiser's iteration.
+/// When the run has constraints, `margin_<constraint>` for each follows (relative margin
+/// (limit − value)/limit; an infeasible point keeps its scores and margins, its status says
+/// which constraint it breaks).
 pub(crate) fn evaluations_csv(
     records: &[EvaluationRecord],
     report: Option<&OptimiserReport>,
@@ -50,6 +56,12 @@ pub(crate) fn evaluations_csv(
         String::from("eval_idx,stage,level,ob,g1_sperling,g2_wear,g3_noise,g4_stress,status");
     for name in names {
         let _ = write!(text, ",x_{name}");
+    }
+    let with_margins = records.iter().any(|r| r.scores.is_some_and(|s| s.margins.is_some()));
+    if with_margins {
+        for name in CONSTRAINT_NAMES {
+            let _ = write!(text, ",margin_{name}");
+        }
     }
     text.push('\n');
     let all: Vec<usize>;
@@ -65,8 +77,12 @@ pub(crate) fn evaluations_csv(
         let level = levels[idx].map_or(String::new(), |l| l.to_string());
         let _ = write!(text, "{idx},{},{level}", r.stage.name());
         match (&r.scores, &r.error) {
-            (Some(s), _) => {
-                let _ = write!(text, ",{},{},{},{},{},ok", s.ob, s.g[0], s.g[1], s.g[2], s.g[3]);
+            (Some(s), error) => {
+                let status = error
+                    .as_deref()
+                    .map_or_else(|| "ok".to_owned(), |e| csv_field(&format!("invalid: {e}")));
+                let _ =
+                    write!(text, ",{},{},{},{},{},{status}", s.ob, s.g[0], s.g[1], s.g[2], s.g[3]);
             }
             (None, error) => {
                 let message = error.as_deref().unwrap_or("failed");
@@ -75,6 +91,14 @@ pub(crate) fn evaluations_csv(
         }
         for x in &r.x {
             let _ = write!(text, ",{x}");
+        }
+        if with_margins {
+            match r.scores.and_then(|s| s.margins) {
+                Some(margins) => margins.iter().for_each(|m| {
+                    let _ = write!(text, ",{m}");
+                }),
+                None => text.push_str(&",".repeat(CONSTRAINT_NAMES.len())),
+            }
         }
         text.push('\n');
     }

@@ -65,8 +65,8 @@ fn bad_config_fields_are_named_with_their_line() {
         ("duration", "[simulation]\n\nduration_s = -1.0\n", &["line 3", "duration_s"]),
         (
             "bounds",
-            "[selection.bounds]\n\"front.air_spring.cz\" = [0.2, -0.2]\n",
-            &["line 2", "front.air_spring.cz", "below"],
+            "[selection.bounds]\n\"both.air_spring.cz\" = [0.2, -0.2]\n",
+            &["line 2", "both.air_spring.cz", "below"],
         ),
         (
             "name",
@@ -113,7 +113,7 @@ impl ScoredModel for Quadratic {
             };
             *g_i = at(x) / at(&vec![0.0; x.len()]);
         }
-        Ok(Scores { g, ob: g.iter().sum::<f64>() * 0.25 })
+        Ok(Scores::new(g, g.iter().sum::<f64>() * 0.25))
     }
 }
 
@@ -159,15 +159,16 @@ fn run_driver(
     };
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     pool.install(|| {
-        let mut writer = checkpoint_dir.map(|dir| CheckpointWriter::new(dir, 0, 0));
+        let mut writer = checkpoint_dir.map(CheckpointWriter::new);
         let start = if resume {
             let dir = checkpoint_dir.unwrap();
             let meta: checkpoint::Meta<(), driver::SensitivitySummary> =
-                checkpoint::read_meta(dir).unwrap();
-            let (state, records) = checkpoint::read_state(dir).unwrap();
-            writer = Some(CheckpointWriter::new(dir, state.n_chunks, state.n_records));
+                checkpoint::read_meta(dir, |_: &()| params.len()).unwrap();
+            let bounds: Vec<(f64, f64)> = params.iter().map(|p| (p.x_min, p.x_max)).collect();
+            let (state, records, digest) = checkpoint::read_state(dir, &bounds).unwrap();
+            writer = Some(CheckpointWriter::resume(dir, &state, digest));
             Start {
-                selection: meta.selection,
+                selection: meta.selection.unwrap(),
                 sensitivity: meta.sensitivity,
                 records,
                 state: state.optimiser,
@@ -177,7 +178,7 @@ fn run_driver(
             let (selection, sensitivity, sobol) = driver::select(&Quadratic, &settings).unwrap();
             records.extend(sobol);
             if let Some(w) = writer.as_mut() {
-                w.write_meta(&(), &selection, sensitivity.as_ref()).unwrap();
+                w.write_meta(&(), Some(&selection), sensitivity.as_ref()).unwrap();
                 w.write(&records, None).unwrap();
             }
             Start { selection, sensitivity, records, state: None }
@@ -232,4 +233,171 @@ fn the_documented_example_config_is_valid() {
     assert_eq!(config.selection.bounds["front.air_spring.cz"], [-0.3, 0.3]);
     // Fields the example does not set come from the quick preset.
     assert_eq!(config.annealing.n_starts, config::preset(PresetName::Quick).annealing.n_starts);
+}
+
+/// Rewrites `state.json` of `dir` through `edit` and recomputes its optimiser digest, so that
+/// only the field checks (not the digest) can catch the edit.
+fn edit_state(dir: &Path, edit: impl Fn(&mut serde_json::Value)) {
+    let path = dir.join("state.json");
+    let mut state: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    edit(&mut state["optimiser"]["state"]);
+    state["optimiser_digest"] = checkpoint::digest_of(&state["optimiser"]).unwrap().into();
+    std::fs::write(&path, serde_json::to_string(&state).unwrap()).unwrap();
+}
+
+/// The error of resuming the checkpoint in `dir`: reading it, then validating its optimiser
+/// state against the selection's box (as `optimise --resume` does).
+fn resume_error(dir: &Path, params: &[ParameterSpec]) -> String {
+    let bounds: Vec<(f64, f64)> = params.iter().map(|p| (p.x_min, p.x_max)).collect();
+    let result = (|| -> anyhow::Result<()> {
+        let meta: checkpoint::Meta<(), driver::SensitivitySummary> =
+            checkpoint::read_meta(dir, |_: &()| params.len())?;
+        let (state, _, _) = checkpoint::read_state(dir, &bounds)?;
+        let selection = meta.selection.unwrap();
+        let lower = selection.iter().map(|&i| bounds[i].0).collect();
+        let upper = selection.iter().map(|&i| bounds[i].1).collect();
+        let b = monorail_anneal::Bounds::new(lower, upper)?;
+        match state.optimiser.unwrap() {
+            driver::OptimiserState::Mssa(s) => s.validate(&b)?,
+            driver::OptimiserState::Efficient(s) => s.validate(&b)?,
+        }
+        Ok(())
+    })();
+    format!("{:#}", result.expect_err("the edited checkpoint was accepted"))
+}
+
+#[test]
+fn edited_checkpoints_are_refused_naming_the_file_and_field() {
+    let params = parameters(6);
+    let fresh = |algorithm| {
+        let config = small_config(SelectionMethod::Given, algorithm);
+        let dir = scratch_dir(&format!("edited-{}", rand_name()));
+        match run_driver(&config, 1, Some(&dir), Some(2), false) {
+            Outcome::Stopped { levels } => assert_eq!(levels, 2),
+            Outcome::Finished(_) => panic!("the run did not stop"),
+        }
+        dir
+    };
+    let efficient = AlgorithmChoice::Efficient;
+    // The digests: an edited record, an edited optimiser state, an edited context.
+    let dir = fresh(efficient);
+    let chunk = dir.join("records-000001.json");
+    let text = std::fs::read_to_string(&chunk).unwrap();
+    let mut records: serde_json::Value = serde_json::from_str(&text).unwrap();
+    records[0]["scores"]["ob"] = 1e-9.into();
+    std::fs::write(&chunk, serde_json::to_string(&records).unwrap()).unwrap();
+    let err = resume_error(&dir, &params);
+    assert!(err.contains("records_digest") && err.contains("state.json"), "{err}");
+    let dir = fresh(efficient);
+    let path = dir.join("state.json");
+    let mut edited: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    edited["optimiser"]["state"]["iteration_idx"] = 999.into();
+    std::fs::write(&path, serde_json::to_string(&edited).unwrap()).unwrap();
+    let err = resume_error(&dir, &params);
+    assert!(err.contains("field `optimiser`") && err.contains("digest"), "{err}");
+    let dir = fresh(efficient);
+    let path = dir.join("meta.json");
+    let mut meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    meta["selection"] = serde_json::json!([0, 0, 1]);
+    std::fs::write(&path, serde_json::to_string(&meta).unwrap()).unwrap();
+    let err = resume_error(&dir, &params);
+    assert!(err.contains("meta.json") && err.contains("selection[1]"), "{err}");
+    // The field checks, with the digest recomputed: counters, points, random state.
+    type Edit = fn(&mut serde_json::Value);
+    let cases: [(AlgorithmChoice, &str, Edit); 8] = [
+        (AlgorithmChoice::Mssa, "level_idx", |m| m["level_idx"] = 999.into()),
+        (AlgorithmChoice::Mssa, "current_x", |m| m["chains"][0]["current_x"][0] = 1e300.into()),
+        (AlgorithmChoice::Mssa, "rng", |m| {
+            m["chains"][1]["rng"] = serde_json::json!({ "s": [0, 0, 0, 0] })
+        }),
+        (AlgorithmChoice::Mssa, "trial_idx", |m| m["trial_idx"] = 100_000.into()),
+        (efficient, "current_x", |m| m["current_x"][0] = (-1e300).into()),
+        (efficient, "rng", |m| m["rng"] = serde_json::json!({ "s": [0, 0, 0, 0] })),
+        (efficient, "stats", |m| m["stats"]["n_evaluations"] = 1_000_000.into()),
+        (efficient, "temperature", |m| m["temperature"] = (-1.0).into()),
+    ];
+    for (algorithm, field, edit) in cases {
+        let dir = fresh(algorithm);
+        edit_state(&dir, edit);
+        let err = resume_error(&dir, &params);
+        assert!(err.contains(field), "{algorithm:?} {field}: {err}");
+    }
+}
+
+/// A name unique within this process.
+fn rand_name() -> usize {
+    static N: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    N.fetch_add(1, std::sync::atomic::Ordering::SeqCst)
+}
+
+/// A sink that keeps the Sobol step's checkpoints in memory and asks to stop after `stop_at`
+/// saves.
+struct MemorySink {
+    saved: Vec<Vec<crate::pipeline::evaluations::EvaluationRecord>>,
+    stop_at: usize,
+}
+
+impl driver::CheckpointSink for MemorySink {
+    fn save(
+        &mut self,
+        _: &[crate::pipeline::evaluations::EvaluationRecord],
+        _: &driver::OptimiserState,
+    ) -> Result<(), String> {
+        Ok(())
+    }
+
+    fn save_records(
+        &mut self,
+        records: &[crate::pipeline::evaluations::EvaluationRecord],
+    ) -> Result<(), String> {
+        self.saved.push(records.to_vec());
+        Ok(())
+    }
+
+    fn stop_requested(&self) -> bool {
+        self.saved.len() >= self.stop_at
+    }
+}
+
+#[test]
+fn an_interrupted_sobol_step_resumes_to_the_same_selection() {
+    let mut config = small_config(SelectionMethod::Sobol, AlgorithmChoice::Efficient);
+    config.selection.samples = 32; // 32 × (6 + 2) = 256 rows: four 64-row checkpoints
+    let params = parameters(6);
+    let progress = Progress::silent();
+    let bars = DriverBars::new(&progress);
+    let settings = DriverSettings {
+        parameters: &params,
+        selection: &config.selection,
+        annealing: &config.annealing,
+        seed: config.seed,
+        stop_after_levels: None,
+        progress: &bars,
+    };
+    let head = vec![driver::baseline(&Quadratic, &settings).unwrap()];
+    let reference = driver::select(&Quadratic, &settings).unwrap();
+    let mut sink = MemorySink { saved: Vec::new(), stop_at: 2 };
+    let err =
+        driver::select_checkpointed(&Quadratic, &settings, &head, Vec::new(), Some(&mut sink))
+            .unwrap_err();
+    assert!(matches!(err, monorail_study::StudyError::Interrupted { n_records: 129 }), "{err}");
+    let last = sink.saved.last().unwrap().clone();
+    assert_eq!(last.len(), 1 + 2 * driver::SOBOL_CHECKPOINT_ROWS);
+    // Resume from the last checkpoint (another thread count): the same selection, summary and
+    // records, bit for bit.
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let resumed = pool
+        .install(|| {
+            driver::select_checkpointed(&Quadratic, &settings, &head, last[1..].to_vec(), None)
+        })
+        .unwrap();
+    assert_eq!(resumed, reference);
+    // A checkpoint of another design is refused, not mixed in.
+    let mut other = last[1..].to_vec();
+    other[3].x[0] += 1e-3;
+    let err = driver::select_checkpointed(&Quadratic, &settings, &head, other, None).unwrap_err();
+    assert!(err.to_string().contains("another design"), "{err}");
 }

@@ -68,12 +68,12 @@ fn bad_optimise_configs() {
     );
     check(
         "bounds",
-        &[("c.toml", "[selection.bounds]\n\"front.air_spring.cz\" = [0.3, 0.3]\n")],
+        &[("c.toml", "[selection.bounds]\n\"both.air_spring.cz\" = [0.3, 0.3]\n")],
         &optimise("c.toml"),
         &[
             "c.toml",
             "line 2",
-            "front.air_spring.cz",
+            "both.air_spring.cz",
             "lower bound 0.3 must be below upper bound 0.3",
         ],
     );

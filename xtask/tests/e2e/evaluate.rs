@@ -97,7 +97,7 @@ fn bad_vectors_exit_2_naming_the_line() {
     ];
     for (name, text, fragment) in cases {
         std::fs::write(dir.join(name), text).unwrap();
-        let out = xtask(&dir, &["evaluate", "--input", name]);
+        let out = xtask(&dir, &["evaluate", "--preset", "quick_paper", "--input", name]);
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{text:?}: {stderr}");
         assert!(stderr.contains(fragment), "{text:?}: expected `{fragment}` in {stderr}");

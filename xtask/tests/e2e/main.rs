@@ -5,6 +5,8 @@ mod anneal;
 mod bad_input;
 mod calibrate;
 mod evaluate;
+mod hostile;
+mod interrupt;
 mod modes_and_fixtures;
 mod optimise;
 mod report;

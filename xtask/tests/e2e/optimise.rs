@@ -11,6 +11,7 @@ use crate::support::{expect_success, num, read, read_json, scratch, xtask};
 /// (C_l = 0.5 from T_i down to T_e = 0.1·T_i), 7 s simulations (5 s recorded: one GB/T 5599
 /// Sperling window). Weights deliberately unequal so Σwᵢgᵢ tests the weighting.
 pub(crate) const TINY: &str = r#"
+preset = "quick_paper"
 seed = 3
 [simulation]
 duration_s = 7.0
@@ -223,6 +224,7 @@ fn stop_and_resume(k: u32) {
 /// Softening the running tyres is what the objective wants; a deflection limit just above the
 /// baseline's (19.8 mm for the default vehicle) must stop it there.
 const CONSTRAINED: &str = r#"
+preset = "quick_paper"
 seed = 4
 [simulation]
 duration_s = 7.0
@@ -266,10 +268,74 @@ fn a_deflection_limit_is_enforced_on_every_accepted_point() {
     assert!(free_after > 0.021, "the unconstrained optimum deflects only {free_after} m");
 }
 
+/// The default objective — duty cycle, constraints, tied bogies, hold-out check — on a tiny
+/// budget: two scenarios, two tied variables, one hold-out seed.
+const DUTY: &str = r#"
+seed = 2
+[simulation]
+duration_s = 7.0
+transient_s = 2.0
+[objective]
+holdout_seeds = [21]
+[[objective.scenarios]]
+name = "60 km/h AW0"
+weight = 1.0
+speed_kmh = 60.0
+load_case = "aw0"
+[[objective.scenarios]]
+name = "40 km/h AW3"
+weight = 1.0
+speed_kmh = 40.0
+load_case = "aw3"
+[selection]
+parameters = ["both.air_spring.cz", "both.driving_wheel.kr"]
+[annealing]
+batch_size = 2
+max_evaluations = 30
+"#;
+
+#[test]
+fn the_default_objective_reports_margins_bounds_and_the_holdout_check() {
+    let dir = scratch("optimise-duty");
+    std::fs::write(dir.join("duty.toml"), DUTY).unwrap();
+    let out = xtask(&dir, &["optimise", "--config", "duty.toml", "--out", "out", "--quiet"]);
+    let stdout = expect_success(&out, "optimise (duty cycle)");
+    assert!(stdout.contains("constraint margins") && stdout.contains("hold-out"), "{stdout}");
+    let result = read_json(&dir.join("out/result.json"));
+    let constraints = result["constraints"].as_array().expect("constraint list");
+    assert_eq!(constraints.len(), 6);
+    for c in constraints {
+        // The optimum is feasible: every margin is non-negative and says so.
+        assert!(num(&c["margin"], "margin") >= 0.0, "{c}");
+        assert_eq!(c["satisfied"], true);
+    }
+    let scenarios = result["scenarios"].as_array().expect("scenarios");
+    assert_eq!(scenarios.len(), 2);
+    assert_eq!(num(&scenarios[0]["weight"], "weight"), 0.5);
+    // g is the weighted mean of the scenarios' g (Eq. 37 on those means).
+    for (i, key) in ["g1", "g2", "g3", "g4"].iter().enumerate() {
+        let mean: f64 =
+            scenarios.iter().map(|s| num(&s["weight"], "w") * num(&s["g"][i], "g")).sum();
+        assert!((num(&result[key], key) - mean).abs() < 1e-14, "{key}");
+    }
+    assert!(result["n_exponents_at_bound"].as_u64().unwrap() <= 2);
+    let holdout = &result["holdout"];
+    assert_eq!(holdout["track_seeds"], serde_json::json!([21]));
+    assert_eq!(holdout["scenarios"].as_array().unwrap().len(), 2);
+    assert_eq!(holdout["constraints"].as_array().unwrap().len(), 6);
+    let best: Vec<String> = result["best_x"].as_object().unwrap().keys().cloned().collect();
+    assert_eq!(best, ["both.air_spring.cz", "both.driving_wheel.kr"]);
+    let evaluations = read(&dir.join("out/evaluations.csv"));
+    let header = evaluations.lines().next().unwrap();
+    assert!(header.ends_with(",margin_car_body_damping_ratio"), "{header}");
+    assert!(header.contains(",margin_running_tyre_static_deflection,"), "{header}");
+}
+
 /// The default optimiser (efficient) on a tiny budget: 2 parameters, batches of 2, 60
 /// evaluations of 7 s runs (the first iteration's local search alone may take up to 8 sweeps
 /// of 2 polls of 2 points and their combined points, so 60 leaves room for several iterations).
 const TINY_EFFICIENT: &str = r#"
+preset = "quick_paper"
 seed = 5
 [simulation]
 duration_s = 7.0

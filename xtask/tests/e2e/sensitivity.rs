@@ -6,7 +6,7 @@
 use crate::support::{expect_success, read, scratch, xtask};
 
 /// 7 s runs (one 5 s Sperling window after the 2 s transient), N = 2: 2·36 + 1 runs.
-const TINY: &str = "seed = 5\n[simulation]\nduration_s = 7.0\ntransient_s = 2.0\n\
+const TINY: &str = "preset = \"quick_paper\"\nseed = 5\n[simulation]\nduration_s = 7.0\ntransient_s = 2.0\n\
                     [selection]\nsamples = 2\ntop_k = 3\n";
 
 /// `name → ST` of an `indices.csv`, in file order.
@@ -86,7 +86,8 @@ fn vehicle_sensitivity_is_the_optimise_sobol_step_and_feeds_optimise() {
     std::fs::write(
         dir.join("given.toml"),
         format!(
-            "[simulation]\nduration_s = 7.0\ntransient_s = 2.0\n[annealing]\nmax_evaluations = 4\n\
+            "preset = \"quick_paper\"\n[simulation]\nduration_s = 7.0\ntransient_s = 2.0\n\
+             [annealing]\nmax_evaluations = 4\n\
              n_starts = 2\n{}",
             selection
         ),

@@ -4,8 +4,8 @@
 use std::ops::ControlFlow;
 
 use monorail_anneal::{
-    AnnealError, Bounds, FnProblem, MssaReport, MssaState, NoopObserver, Observer, StopReason,
-    TestFunction, TestProblem, minimise, resume,
+    AnnealError, Bounds, FnProblem, MssaReport, MssaState, NoopObserver, Observer, Problem,
+    StopReason, TestFunction, TestProblem, minimise, resume,
 };
 
 /// Keeps the JSON of the `wanted`-th checkpoint offered, optionally stopping the run there.
@@ -79,4 +79,47 @@ fn a_checkpoint_refuses_another_problem() {
     });
     let err = resume(&other, state, &mut NoopObserver).expect_err("bounds differ");
     assert_eq!(err, AnnealError::CheckpointBoundsMismatch { checkpoint_dim: 3, problem_dim: 3 });
+}
+
+/// Keeps every checkpoint offered, as JSON.
+struct KeepAll(Vec<String>);
+
+impl<E> Observer<E> for KeepAll {
+    fn on_checkpoint(&mut self, state: &MssaState) -> ControlFlow<()> {
+        self.0.push(serde_json::to_string(state).expect("state serialises"));
+        ControlFlow::Continue(())
+    }
+}
+
+#[test]
+fn every_offered_checkpoint_validates_and_edited_fields_are_named() {
+    let mut config = config();
+    config.checkpoint_every_batches = Some(1);
+    let mut all = KeepAll(Vec::new());
+    minimise(&problem(), &config, &mut all).expect("run");
+    assert!(all.0.len() > 50, "{} checkpoints", all.0.len());
+    // No false alarm: every state the optimiser itself offers (probe, mid-level, level end)
+    // passes the field checks.
+    let bounds = problem().bounds().clone();
+    for (idx, json) in all.0.iter().enumerate() {
+        let state: MssaState = serde_json::from_str(json).expect("deserialises");
+        state.validate(&bounds).unwrap_or_else(|err| panic!("checkpoint {idx}: {err}"));
+    }
+    let base: serde_json::Value = serde_json::from_str(&all.0[all.0.len() / 2]).expect("json");
+    type Edit = fn(&mut serde_json::Value);
+    let edits: [(&str, Edit); 6] = [
+        ("level_idx", |s| s["level_idx"] = 999.into()),
+        ("chains.current_x", |s| s["chains"][0]["current_x"][0] = 1e300.into()),
+        ("chains.rng", |s| s["chains"][1]["rng"] = serde_json::json!({ "s": [0, 0, 0, 0] })),
+        ("trial_idx", |s| s["trial_idx"] = 100_000.into()),
+        ("best_chain", |s| s["best_chain"] = 77.into()),
+        ("temperature", |s| s["temperature"] = (-3.0).into()),
+    ];
+    for (field, edit) in edits {
+        let mut value = base.clone();
+        edit(&mut value);
+        let state: MssaState = serde_json::from_value(value).expect("still a state");
+        let err = state.validate(&bounds).expect_err(field);
+        assert_eq!(err, AnnealError::CorruptCheckpoint { field }, "{field}");
+    }
 }

@@ -527,3 +527,47 @@ fn the_budget_preset_beats_mssa_on_a_14d_problem_with_3000_evaluations() {
         assert!(report.best_value < mssa.best_value, "seed {seed}");
     }
 }
+
+/// Keeps every checkpoint offered, as JSON.
+struct KeepAll(Vec<String>);
+
+impl<E> Observer<E> for KeepAll {
+    fn on_efficient_checkpoint(&mut self, state: &EfficientState) -> ControlFlow<()> {
+        self.0.push(serde_json::to_string(state).expect("state serialises"));
+        ControlFlow::Continue(())
+    }
+}
+
+#[test]
+fn every_offered_checkpoint_validates_and_edited_fields_are_named() {
+    let problem = TestProblem::new(TestFunction::Rastrigin, 4).expect("standard box");
+    let mut config = short_config(5, 3);
+    config.parallelism = Parallelism::Sequential;
+    config.checkpoint_every_batches = Some(1);
+    let mut all = KeepAll(Vec::new());
+    minimise_efficient(&problem, &config, &mut all).expect("run");
+    assert!(all.0.len() > 50, "{} checkpoints", all.0.len());
+    // No false alarm: every state the optimiser itself offers passes the field checks.
+    for (idx, json) in all.0.iter().enumerate() {
+        let state: EfficientState = serde_json::from_str(json).expect("deserialises");
+        state.validate(problem.bounds()).unwrap_or_else(|err| panic!("checkpoint {idx}: {err}"));
+    }
+    // An edited field is refused by name (each edit keeps the JSON well-formed).
+    let base: serde_json::Value = serde_json::from_str(&all.0[all.0.len() / 2]).expect("json");
+    type Edit = fn(&mut serde_json::Value);
+    let edits: [(&str, Edit); 6] = [
+        ("current_x", |s| s["current_x"][0] = 1e300.into()),
+        ("best_x", |s| s["best_x"][1] = (-1e300).into()),
+        ("rng", |s| s["rng"] = serde_json::json!({ "s": [0, 0, 0, 0] })),
+        ("temperature", |s| s["temperature"] = (-1.0).into()),
+        ("iteration_idx", |s| s["restart_iteration"] = 1_000_000.into()),
+        ("stats", |s| s["stats"]["n_failed"] = 1_000_000_000.into()),
+    ];
+    for (field, edit) in edits {
+        let mut value = base.clone();
+        edit(&mut value);
+        let state: EfficientState = serde_json::from_value(value).expect("still a state");
+        let err = state.validate(problem.bounds()).expect_err(field);
+        assert_eq!(err, AnnealError::CorruptCheckpoint { field }, "{field}");
+    }
+}
