@@ -252,8 +252,11 @@ pub(crate) fn run(args: EvaluateArgs) -> anyhow::Result<()> {
         "evaluate",
         &crate::limits::vehicle_runs(
             &base,
-            (n_rows * context.track_seeds.len().max(1) * config.objective.scenarios.len().max(1))
-                as f64,
+            (n_rows * context.track_seeds.len().max(1)) as f64
+                * monorail_study::objective::duty_cycle_run_equivalents(
+                    &config.objective.scenarios,
+                    base.run.duration_s,
+                ),
             crate::limits::pool_size(args.threads),
             "the number of input vectors, simulation.duration_s or --threads",
         ),

@@ -43,7 +43,7 @@ use crate::{
         vehicle::{
             CONSTRAINT_DESCRIPTIONS, CONSTRAINT_NAMES, HoldoutCheck, ScenarioScores,
             StaticDeflections, VehicleObjective, apply_simulation, check_record_length,
-            design_variables, static_deflections,
+            design_variables, duty_cycle_run_equivalents, static_deflections,
         },
     },
     plot::{BarChart, LineChart, Series},
@@ -299,10 +299,10 @@ fn estimate(
     let annealing =
         if annealing { 1.0 + config.annealing.planned_evaluations() as f64 } else { 0.0 };
     let evaluations = 1.0 + sobol + annealing;
-    // Each evaluation runs every duty-cycle scenario on every track seed.
+    // Each evaluation runs every duty-cycle scenario (in base-run lengths) on every track seed.
     let runs = evaluations
         * context.track_seeds.len().max(1) as f64
-        * config.objective.scenarios.len().max(1) as f64;
+        * duty_cycle_run_equivalents(&config.objective.scenarios, base.run.duration_s);
     let mut estimate = crate::limits::vehicle_runs(
         base,
         runs,
@@ -1207,7 +1207,12 @@ fn print_summary(
     }
     let reports = constraint_reports(&s);
     if !reports.is_empty() {
-        println!("  constraint margins (limit - value)/limit, active below {ACTIVE_MARGIN}:");
+        let allowance = context.config.constraints.search_allowance;
+        println!(
+            "  constraint margins (limit - value)/limit on the search's draws, against limits \
+             tightened by {:.0} %, active below {ACTIVE_MARGIN}:",
+            1e2 * allowance
+        );
         for c in &reports {
             let flag = if !c.satisfied {
                 "  VIOLATED"
@@ -1231,8 +1236,8 @@ fn print_summary(
             format!("; smallest margin {} {m:+.4}", CONSTRAINT_NAMES[i])
         });
         println!(
-            "  hold-out (track seeds {:?}, every scenario): ob = {:.4} ({:+.1} % vs the search's), \
-             constraints {}{worst}",
+            "  hold-out (track seeds {:?}, every scenario, nominal limits): ob = {:.4} ({:+.1} % \
+             vs the search's), constraints {}{worst}",
             h.track_seeds,
             h.scores.ob,
             100.0 * (h.scores.ob - s.ob) / s.ob,

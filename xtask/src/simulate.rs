@@ -400,17 +400,7 @@ fn write_curving(
         header.push(format!("{}_radial_force_n", t.name));
         columns.push(&t.radial_force_n);
     }
-    let mut text = header.join(",");
-    text.push('\n');
-    for row in 0..output.time_s.len() {
-        for (idx, column) in columns.iter().enumerate() {
-            if idx > 0 {
-                text.push(',');
-            }
-            let _ = write!(text, "{}", column.get(row).copied().unwrap_or(f64::NAN));
-        }
-        text.push('\n');
-    }
+    let text = columns_csv("curving.csv", &header, &columns)?;
     write_atomic(&out.join("curving.csv"), text.as_bytes())?;
     let along = |values: &[f64], scale: f64| -> Vec<(f64, f64)> {
         c.station_m.iter().copied().zip(values.iter().map(|v| v * scale)).collect()
@@ -505,18 +495,40 @@ fn write_timeseries(
         header.push(format!("{name}_radial_force_n"));
         columns.push(&t.radial_force_n);
     }
+    let text = columns_csv("timeseries.csv", &header, &columns)?;
+    write_atomic(path, text.as_bytes())
+}
+
+/// `columns` (the first is time, s) as CSV under `header`. Every column must have one value per
+/// time step and every value must be finite: a short column or a NaN is refused with the file,
+/// the column and the time named, never written.
+fn columns_csv(file: &str, header: &[String], columns: &[&[f64]]) -> anyhow::Result<String> {
+    let rows = columns.first().map_or(0, |c| c.len());
+    for (name, column) in header.iter().zip(columns) {
+        anyhow::ensure!(
+            column.len() == rows,
+            "{file}: column `{name}` has {} values for {rows} time steps",
+            column.len()
+        );
+    }
     let mut text = header.join(",");
     text.push('\n');
-    for row in 0..output.time_s.len() {
-        for (idx, column) in columns.iter().enumerate() {
+    for row in 0..rows {
+        for (idx, (name, column)) in header.iter().zip(columns).enumerate() {
+            let value = column[row];
+            anyhow::ensure!(
+                value.is_finite(),
+                "{file}: column `{name}` is {value} at t = {} s; nothing written",
+                columns[0][row]
+            );
             if idx > 0 {
                 text.push(',');
             }
-            let _ = write!(text, "{}", column.get(row).copied().unwrap_or(f64::NAN));
+            let _ = write!(text, "{value}");
         }
         text.push('\n');
     }
-    write_atomic(path, text.as_bytes())
+    Ok(text)
 }
 
 /// The one-sided Welch PSD of an acceleration record sampled at `rate_hz`, in (m/s²)²/Hz
@@ -591,4 +603,23 @@ fn write_plots(out: &std::path::Path, output: &RunOutput) -> anyhow::Result<()> 
         .write_svg(&out.join(format!("spectrum_{direction}.svg")))?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::columns_csv;
+
+    #[test]
+    fn columns_csv_writes_rows_and_refuses_short_or_non_finite_columns() {
+        let header = ["time_s".to_owned(), "f_n".to_owned()];
+        let text = columns_csv("x.csv", &header, &[&[0.0, 0.5], &[1.0, -2.5]]).unwrap();
+        assert_eq!(text, "time_s,f_n\n0,1\n0.5,-2.5\n");
+        let short = columns_csv("x.csv", &header, &[&[0.0, 0.5], &[1.0]]).unwrap_err();
+        assert!(
+            short.to_string().contains("column `f_n` has 1 values for 2 time steps"),
+            "{short}"
+        );
+        let nan = columns_csv("x.csv", &header, &[&[0.0, 0.5], &[1.0, f64::NAN]]).unwrap_err();
+        assert!(nan.to_string().contains("x.csv: column `f_n` is NaN at t = 0.5 s"), "{nan}");
+    }
 }

@@ -259,6 +259,11 @@ pub struct ConstraintsConfig {
     pub max_side_wheel_contact_loss: f64,
     /// Smallest damping ratio of a car-body suspension mode.
     pub min_car_body_damping_ratio: f64,
+    /// Largest dynamic unloading ratio 3σ/F₀ of a guide or stable wheel.
+    pub max_side_wheel_unloading: f64,
+    /// Fraction by which the search tightens every limit (the hold-out check uses the nominal
+    /// limits).
+    pub search_allowance: f64,
     /// `[constraints.max_static_deflection_m]`: absolute limits at the base load case.
     #[serde(default)]
     pub max_static_deflection_m: DeflectionLimits,
@@ -272,6 +277,8 @@ impl Default for ConstraintsConfig {
             static_load_case: d.static_load_case,
             max_side_wheel_contact_loss: d.max_side_wheel_contact_loss,
             min_car_body_damping_ratio: d.min_car_body_damping_ratio,
+            max_side_wheel_unloading: d.max_side_wheel_unloading,
+            search_allowance: d.search_allowance,
             max_static_deflection_m: DeflectionLimits::default(),
         }
     }
@@ -284,6 +291,8 @@ impl ConstraintsConfig {
             static_load_case: self.static_load_case,
             max_side_wheel_contact_loss: self.max_side_wheel_contact_loss,
             min_car_body_damping_ratio: self.min_car_body_damping_ratio,
+            max_side_wheel_unloading: self.max_side_wheel_unloading,
+            search_allowance: self.search_allowance,
         })
     }
 }
@@ -404,6 +413,8 @@ struct ConstraintsFile {
     static_load_case: Option<LoadCase>,
     max_side_wheel_contact_loss: Option<f64>,
     min_car_body_damping_ratio: Option<f64>,
+    max_side_wheel_unloading: Option<f64>,
+    search_allowance: Option<f64>,
     #[serde(default)]
     max_static_deflection_m: DeflectionLimits,
 }
@@ -518,7 +529,23 @@ fn merge(base: OptimiseConfig, file: OptimiseFile, base_dir: &Path) -> OptimiseC
             metrics: o.metrics.unwrap_or(b.objective.metrics),
             basquin_exponent: o.basquin_exponent.unwrap_or(b.objective.basquin_exponent),
             symmetric_bogies: o.symmetric_bogies.unwrap_or(b.objective.symmetric_bogies),
-            scenarios: o.scenarios.unwrap_or(b.objective.scenarios),
+            scenarios: o
+                .scenarios
+                .map(|list| {
+                    // A route that is not a shipped scenario's name is a file path, relative
+                    // to the config file.
+                    list.into_iter()
+                        .map(|mut sc| {
+                            if let Some(r) = &sc.route
+                                && monorail_vehicle::Scenario::builtin(r).is_none()
+                            {
+                                sc.route = Some(resolve(PathBuf::from(r)).display().to_string());
+                            }
+                            sc
+                        })
+                        .collect()
+                })
+                .unwrap_or(b.objective.scenarios),
             holdout_seeds: o.holdout_seeds.unwrap_or(b.objective.holdout_seeds),
         },
         selection: SelectionConfig {
@@ -563,6 +590,10 @@ fn merge(base: OptimiseConfig, file: OptimiseFile, base_dir: &Path) -> OptimiseC
             min_car_body_damping_ratio: c
                 .min_car_body_damping_ratio
                 .unwrap_or(b.constraints.min_car_body_damping_ratio),
+            max_side_wheel_unloading: c
+                .max_side_wheel_unloading
+                .unwrap_or(b.constraints.max_side_wheel_unloading),
+            search_allowance: c.search_allowance.unwrap_or(b.constraints.search_allowance),
             max_static_deflection_m: DeflectionLimits {
                 driving: limits.driving.or(base_limits.driving),
                 guide: limits.guide.or(base_limits.guide),
@@ -799,6 +830,20 @@ pub fn validate(
                 format!("must be a positive speed in km/h, got {v}"),
             );
         }
+        if let Some(t) = scenario.duration_s
+            && !positive_finite(t)
+        {
+            return err(
+                &format!("{field}.duration_s"),
+                format!("must be a positive duration in s, got {t}"),
+            );
+        }
+        if let Some(route) = &scenario.route
+            && route.trim().is_empty()
+        {
+            return err(&format!("{field}.route"), "must not be empty".into());
+        }
+        scenario.resolve_route(&format!("{field}.route"))?;
     }
     for (idx, seed) in o.holdout_seeds.iter().enumerate() {
         if o.holdout_seeds[..idx].contains(seed) {
@@ -825,6 +870,18 @@ pub fn validate(
         return err(
             "constraints.min_car_body_damping_ratio",
             format!("must be a damping ratio in (0, 1), got {}", c.min_car_body_damping_ratio),
+        );
+    }
+    if !(c.max_side_wheel_unloading.is_finite() && c.max_side_wheel_unloading > 0.0) {
+        return err(
+            "constraints.max_side_wheel_unloading",
+            format!("must be a positive ratio, got {}", c.max_side_wheel_unloading),
+        );
+    }
+    if !(c.search_allowance.is_finite() && (0.0..0.5).contains(&c.search_allowance)) {
+        return err(
+            "constraints.search_allowance",
+            format!("must be a fraction in [0, 0.5), got {}", c.search_allowance),
         );
     }
 

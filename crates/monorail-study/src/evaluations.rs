@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 /// Number of constraints whose margins [`Scores::margins`] holds (names:
 /// `objective::CONSTRAINT_NAMES`).
-pub const N_CONSTRAINTS: usize = 6;
+pub const N_CONSTRAINTS: usize = 8;
 
 /// g₁…g₄ (Sperling, wear, noise, stress; Eqs. 33–36) and ob = Σwᵢgᵢ (Eq. 37) of one point, and
 /// the relative margin of every constraint when constraints are on.

@@ -13,6 +13,13 @@
 //! Constraints ([`ConstraintSettings`], [`CONSTRAINT_NAMES`]): each is a relative margin
 //! m = (limit − value)/limit (dimensionless; m ≥ 0 satisfied, m = 0.1 is 10 % of the limit
 //! to spare), recorded with every evaluation; a design with any m < 0 is infeasible.
+//! The search holds designs to limits tightened by the search allowance a
+//! ([`ConstraintSettings::search_allowance`]: value ≤ (1 − a)·limit, or ≥ (1 + a)·limit for the
+//! damping ratio), and its margins are against those tightened limits; the hold-out check
+//! ([`VehicleObjective::holdout`]) judges the nominal limits on unseen track draws. An active
+//! constraint sits at m = 0 on the search's draws, and a statistic of a random run moves from
+//! one draw to the next: without the allowance the best design would fail its hold-out check
+//! about half the time.
 //!
 //! Common random numbers: every evaluation of one optimisation, calibration or sensitivity run
 //! drives on the same irregularity realisation(s) — the track seeds fixed when the objective is
@@ -25,8 +32,8 @@ use monorail_metrics::{
 };
 use monorail_vehicle::metrics::evaluate_run_output;
 use monorail_vehicle::{
-    BogiePosition, LoadCase, ParamId, ParameterCatalogue, RunSummary, VehicleDescription,
-    VehicleModel, WheelKind, run_case,
+    BUILTIN_SCENARIOS, BogiePosition, LoadCase, ParamId, ParameterCatalogue, RunOutput, RunSummary,
+    Scenario as RouteScenario, VehicleDescription, VehicleModel, WheelKind, run_case,
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -195,21 +202,43 @@ pub struct Scenario {
     pub name: String,
     /// Weight in the duty cycle (normalised over the scenarios), > 0.
     pub weight: f64,
-    /// Running speed, km/h (None: the base run's).
+    /// Running speed, km/h (None: the base run's, or the route scenario's speed profile; on a
+    /// route: that constant speed, the profile's phases dropped).
     #[serde(default)]
     pub speed_kmh: Option<f64>,
-    /// Load case (None: the vehicle file's).
+    /// Load case (None: the vehicle file's, or the route scenario's).
     #[serde(default)]
     pub load_case: Option<LoadCase>,
+    /// A route to run instead of straight track: a shipped scenario by name (`s_curve`,
+    /// `depot_curve`, `gradient_braking`: [`monorail_vehicle::BUILTIN_SCENARIOS`]) or the path
+    /// of a scenario TOML (docs/routes.md; in a config file, relative to the file). Its route,
+    /// speed profile, start station and clearance envelope are used; the duty cycle's track
+    /// seed replaces its irregularity seed. None: straight track at constant speed.
+    #[serde(default)]
+    pub route: Option<String>,
+    /// Simulated time, s, transient included (None: the route scenario's, or the base run's).
+    #[serde(default)]
+    pub duration_s: Option<f64>,
 }
 
 impl Scenario {
     /// The base run itself, weight 1.
     pub fn base() -> Self {
-        Self { name: "base".to_owned(), weight: 1.0, speed_kmh: None, load_case: None }
+        Self::straight("base", 1.0, None, None)
     }
 
-    /// `description` set up for this scenario.
+    /// A straight-track scenario at `speed_kmh` (None: the base run's) with `load_case`.
+    pub fn straight(
+        name: &str,
+        weight: f64,
+        speed_kmh: Option<f64>,
+        load_case: Option<LoadCase>,
+    ) -> Self {
+        Self { name: name.to_owned(), weight, speed_kmh, load_case, route: None, duration_s: None }
+    }
+
+    /// `description` set up for this scenario's straight-track run (on a route the route
+    /// scenario sets the speed: see [`Scenario::resolve_route`]).
     pub fn apply(&self, description: &VehicleDescription) -> VehicleDescription {
         let mut out = description.clone();
         if let Some(v) = self.speed_kmh {
@@ -218,8 +247,63 @@ impl Scenario {
         if let Some(case) = self.load_case {
             out.vehicle.payload.load_case = case;
         }
+        if let Some(t) = self.duration_s {
+            out.run.duration_s = t;
+        }
         out
     }
+
+    /// The route scenario this names (None: straight track), with this scenario's speed, load
+    /// case and duration applied. Errors name `field` (`objective.scenarios[i].route`).
+    pub fn resolve_route(&self, field: &str) -> Result<Option<RouteScenario>, crate::ConfigError> {
+        let Some(route) = &self.route else { return Ok(None) };
+        let fail = |message: String| crate::ConfigError::field(field, message);
+        let mut scenario = match RouteScenario::builtin(route) {
+            Some(s) => s,
+            None => {
+                let text = std::fs::read_to_string(route).map_err(|e| {
+                    let names: Vec<&str> = BUILTIN_SCENARIOS.iter().map(|(n, _)| *n).collect();
+                    fail(format!(
+                        "`{route}` is neither a shipped scenario ({}) nor a readable file: {e}",
+                        names.join(", ")
+                    ))
+                })?;
+                RouteScenario::from_toml_str(&text).map_err(|e| fail(format!("{route}: {e}")))?
+            }
+        };
+        if let Some(case) = self.load_case {
+            scenario = scenario.with_load_case(case);
+        }
+        let sibling = |name: &str, e: monorail_vehicle::VehicleError| {
+            crate::ConfigError::field(&field.replace(".route", name), e.to_string())
+        };
+        if let Some(t) = self.duration_s {
+            scenario = scenario.with_duration_s(t).map_err(|e| sibling(".duration_s", e))?;
+        }
+        if let Some(v) = self.speed_kmh {
+            scenario = scenario
+                .with_constant_speed(kmh_to_m_per_s(v))
+                .map_err(|e| sibling(".speed_kmh", e))?;
+        }
+        Ok(Some(scenario))
+    }
+}
+
+/// The simulated time of one duty-cycle evaluation in runs of `base_duration_s` (s): each
+/// scenario's duration (its own, its route's, or the base run's) over the base run's; 1 for
+/// an empty list (the base run alone). For sizing estimates: a route that cannot be resolved
+/// counts as a base run (the config check reports it).
+pub fn duty_cycle_run_equivalents(scenarios: &[Scenario], base_duration_s: f64) -> f64 {
+    if scenarios.is_empty() {
+        return 1.0;
+    }
+    scenarios
+        .iter()
+        .map(|s| {
+            let route_duration = s.resolve_route("").ok().flatten().and_then(|r| r.duration_s());
+            s.duration_s.or(route_duration).unwrap_or(base_duration_s) / base_duration_s
+        })
+        .sum()
 }
 
 /// Names of the constraints, in the order of [`Scores::margins`].
@@ -230,6 +314,8 @@ pub const CONSTRAINT_NAMES: [&str; N_CONSTRAINTS] = [
     "side_wheel_contact_loss",
     "air_spring_stroke",
     "car_body_damping_ratio",
+    "side_wheel_unloading",
+    "car_body_clearance",
 ];
 
 /// What each constraint limits, in words with units (for reports), in [`CONSTRAINT_NAMES`] order.
@@ -238,12 +324,18 @@ pub const CONSTRAINT_DESCRIPTIONS: [&str; N_CONSTRAINTS] = [
      case (AW3 by default), m, against the tyre's max_deflection_m",
     "largest radial deflection of a running tyre in any scenario, m, against max_deflection_m",
     "largest radial load of any wheel in any scenario, N, against its rated_load_n",
-    "largest fraction of the recorded time a guide or stable wheel is off its wall, against \
-     constraints.max_side_wheel_contact_loss",
+    "largest fraction of the recorded time a guide or stable wheel is off its wall in a \
+     straight-track scenario, against constraints.max_side_wheel_contact_loss",
     "largest air-spring travel towards its bump or rebound stop in any scenario, m, against \
      the stop's free travel",
     "smallest damping ratio of a car-body suspension mode in any scenario's load case and \
      speed, against constraints.min_car_body_damping_ratio",
+    "largest dynamic unloading ratio 3 sigma / F0 of a guide or stable wheel in a \
+     straight-track scenario (three standard deviations of its radial force over its static \
+     preload, dimensionless), against constraints.max_side_wheel_unloading",
+    "largest lateral distance of a car-body envelope point from the track centreline in a \
+     route scenario (the swinging car body in a curve), m, against the clearance envelope's \
+     half-width",
 ];
 
 /// The constraints on by default, with their limits (the tyre ratings and stop gaps come from
@@ -256,15 +348,46 @@ pub struct ConstraintSettings {
     pub max_side_wheel_contact_loss: f64,
     /// Smallest admissible damping ratio of a car-body mode.
     pub min_car_body_damping_ratio: f64,
+    /// Largest admissible dynamic unloading ratio 3σ/F₀ of a side wheel
+    /// ([`monorail_vehicle::TyreSummary::unloading_ratio`]; 1: the preload covers the load
+    /// fluctuation to three standard deviations).
+    pub max_side_wheel_unloading: f64,
+    /// Fraction a by which the search tightens every limit (value ≤ (1 − a)·limit; a minimum
+    /// such as the damping ratio becomes (1 + a)·limit), so that the best design keeps its
+    /// constraints on track draws it was not tuned on. 0 ≤ a < 0.5; the hold-out check uses
+    /// the nominal limits.
+    pub search_allowance: f64,
 }
 
 impl ConstraintSettings {
-    /// The project's defaults: AW3, 1 % contact loss, ζ ≥ 0.05.
+    /// The project's defaults: AW3, 1 % contact loss, ζ ≥ 0.05, 3σ unloading ≤ 1.25 × the
+    /// preload (F₀ ≥ 2.4σ: a Gaussian fluctuation then leaves the wall 0.8 % of the time), a
+    /// 10 % search allowance.
     pub fn project_default() -> Self {
         Self {
             static_load_case: LoadCase::Aw3,
             max_side_wheel_contact_loss: 0.01,
             min_car_body_damping_ratio: 0.05,
+            max_side_wheel_unloading: 1.25,
+            search_allowance: 0.1,
+        }
+    }
+}
+
+/// Which limits a margin is taken against: the nominal ones (the hold-out check) or the ones
+/// the search tightens by [`ConstraintSettings::search_allowance`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Limits {
+    Nominal,
+    Search,
+}
+
+impl Limits {
+    /// Factors on an upper limit (1 − a) and on a lower limit (1 + a).
+    fn factors(self, settings: &ConstraintSettings) -> (f64, f64) {
+        match self {
+            Limits::Nominal => (1.0, 1.0),
+            Limits::Search => (1.0 - settings.search_allowance, 1.0 + settings.search_allowance),
         }
     }
 }
@@ -274,27 +397,45 @@ fn margin(value: f64, limit: f64) -> f64 {
     (limit - value) / limit
 }
 
-/// The constraint margins of one scenario's run (NaN for the ones it does not decide).
-fn run_margins(summary: &RunSummary, settings: &ConstraintSettings) -> [f64; N_CONSTRAINTS] {
+/// The constraint margins of one scenario's run (NaN for the ones it does not decide). The
+/// side-wheel contact and unloading limits judge straight track only: in a curve the
+/// quasi-static curving force unloads the inner guide wheels by design, and the load
+/// fluctuation about the straight-track preload is no longer a random one. A run on a route
+/// decides the car-body clearance instead.
+fn run_margins(
+    summary: &RunSummary,
+    settings: &ConstraintSettings,
+    limits: Limits,
+) -> [f64; N_CONSTRAINTS] {
+    let (upper, _) = limits.factors(settings);
     let mut m = [f64::NAN; N_CONSTRAINTS];
     let driving = summary.tyres_of(WheelKind::Driving);
     m[1] = driving
-        .map(|t| margin(t.peak_deflection_m, t.max_deflection_m))
+        .map(|t| margin(t.peak_deflection_m, upper * t.max_deflection_m))
         .fold(f64::INFINITY, f64::min);
     m[2] = summary
         .tyres
         .iter()
-        .map(|t| margin(t.peak_radial_force_n, t.rated_load_n))
+        .map(|t| margin(t.peak_radial_force_n, upper * t.rated_load_n))
         .fold(f64::INFINITY, f64::min);
-    let loss =
-        summary.max_contact_loss(WheelKind::Guide).max(summary.max_contact_loss(WheelKind::Stable));
-    m[3] = margin(loss, settings.max_side_wheel_contact_loss);
+    let side = [WheelKind::Guide, WheelKind::Stable];
+    if summary.curving.is_none() {
+        let loss = side.iter().map(|&k| summary.max_contact_loss(k)).fold(0.0, f64::max);
+        m[3] = margin(loss, upper * settings.max_side_wheel_contact_loss);
+        let unloading = side.iter().map(|&k| summary.max_unloading_ratio(k)).fold(0.0, f64::max);
+        m[6] = margin(unloading, upper * settings.max_side_wheel_unloading);
+    }
     m[4] = summary
         .stops
         .iter()
         .filter(|s| s.name.contains(".air_spring."))
-        .map(|s| margin(s.peak_travel_m, s.gap_m))
+        .map(|s| margin(s.peak_travel_m, upper * s.gap_m))
         .fold(f64::INFINITY, f64::min);
+    if let Some(c) = &summary.curving {
+        // The envelope point farthest out sits half_width − min_margin from the centreline.
+        let half_width = c.envelope_half_width_m;
+        m[7] = margin(half_width - c.min_clearance_margin_m, upper * half_width);
+    }
     m
 }
 
@@ -412,6 +553,8 @@ pub struct VehicleObjective {
     variables: Vec<DesignVariable>,
     ids: Vec<ParamId>,
     scenarios: Vec<Scenario>,
+    /// The route of each scenario (None: straight track).
+    routes: Vec<Option<RouteScenario>>,
     track_seeds: Vec<u64>,
     metrics: MetricsConfig,
     objective: Objective,
@@ -466,12 +609,19 @@ impl VehicleObjective {
         }
         let scenarios: Vec<Scenario> =
             scenarios.into_iter().map(|s| Scenario { weight: s.weight / total, ..s }).collect();
+        let routes = scenarios
+            .iter()
+            .enumerate()
+            .map(|(i, s)| s.resolve_route(&format!("objective.scenarios[{i}].route")))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(StudyError::Config)?;
         let ids = variables.iter().flat_map(|v| v.ids.iter().copied()).collect();
         let mut out = Self {
             base,
             variables,
             ids,
             scenarios,
+            routes,
             track_seeds,
             metrics,
             objective,
@@ -523,8 +673,9 @@ impl VehicleObjective {
         let reports = jobs
             .par_iter()
             .map(|&(s, seed)| {
-                let description = self.scenario_description(s, &zeros, seed)?;
-                simulate_report(&description, &self.metrics)
+                let output = self.run_scenario(s, &zeros, seed)?;
+                let mut workspace = MetricsWorkspace::new(&self.metrics)?;
+                Ok(evaluate_run_output(&output, &mut workspace)?)
             })
             .collect::<Result<Vec<_>, StudyError>>()?;
         let mut it = reports.into_iter();
@@ -588,7 +739,8 @@ impl VehicleObjective {
         corrected_variables(&self.base, &self.variables, x, self.track_seeds[0])
     }
 
-    /// The description of scenario `scenario` at `x` on `track_seed`.
+    /// The description of scenario `scenario` at `x` on `track_seed` (on a route: with the
+    /// route scenario's overrides and its initial speed).
     pub fn scenario_description(
         &self,
         scenario: usize,
@@ -596,7 +748,32 @@ impl VehicleObjective {
         track_seed: u64,
     ) -> Result<VehicleDescription, StudyError> {
         let description = corrected_variables(&self.base, &self.variables, x, track_seed)?;
-        Ok(self.scenarios[scenario].apply(&description))
+        let description = self.scenarios[scenario].apply(&description);
+        match &self.routes[scenario] {
+            None => Ok(description),
+            Some(route) => Ok(route.description(&description)?),
+        }
+    }
+
+    /// The route scenario of scenario `scenario` (None: straight track).
+    pub fn route(&self, scenario: usize) -> Option<&RouteScenario> {
+        self.routes[scenario].as_ref()
+    }
+
+    /// Runs scenario `scenario` at `x` on `track_seed`: straight track, or its route.
+    pub fn run_scenario(
+        &self,
+        scenario: usize,
+        x: &[f64],
+        track_seed: u64,
+    ) -> Result<RunOutput, StudyError> {
+        let description = self.scenario_description(scenario, x, track_seed)?;
+        match &self.routes[scenario] {
+            None => Ok(run_case(&description)?),
+            Some(route) => {
+                Ok(route.clone().with_irregularity_seed(track_seed).run(&description)?)
+            }
+        }
     }
 
     /// The reports of the first scenario at `x`, one per track seed (sequentially: the
@@ -606,11 +783,21 @@ impl VehicleObjective {
     }
 
     /// Every scenario's reports at `x` on `seeds` (`[scenario][seed]`) and the constraint
-    /// margins of all those runs (NaN without constraints).
+    /// margins of all those runs against the search's tightened limits (NaN without constraints).
     pub fn runs_at(
         &self,
         x: &[f64],
         seeds: &[u64],
+    ) -> Result<(Vec<Vec<PerformanceReport>>, [f64; N_CONSTRAINTS]), StudyError> {
+        self.runs_against(x, seeds, Limits::Search)
+    }
+
+    /// [`VehicleObjective::runs_at`] with margins against `limits`.
+    fn runs_against(
+        &self,
+        x: &[f64],
+        seeds: &[u64],
+        limits: Limits,
     ) -> Result<(Vec<Vec<PerformanceReport>>, [f64; N_CONSTRAINTS]), StudyError> {
         let mut margins = [f64::NAN; N_CONSTRAINTS];
         let mut reports = Vec::with_capacity(self.scenarios.len());
@@ -618,24 +805,20 @@ impl VehicleObjective {
         for s in 0..self.scenarios.len() {
             let mut row = Vec::with_capacity(seeds.len());
             for &seed in seeds {
-                let description = self.scenario_description(s, x, seed)?;
-                match &self.constraints {
-                    None => row.push(simulate_report(&description, &self.metrics)?),
-                    Some(settings) => {
-                        let output = run_case(&description)?;
-                        row.push(evaluate_run_output(&output, &mut workspace)?);
-                        combine(
-                            &mut margins,
-                            &run_margins(&RunSummary::from_run(&output), settings),
-                        );
-                    }
+                let output = self.run_scenario(s, x, seed)?;
+                row.push(evaluate_run_output(&output, &mut workspace)?);
+                if let Some(settings) = &self.constraints {
+                    combine(
+                        &mut margins,
+                        &run_margins(&RunSummary::from_run(&output), settings, limits),
+                    );
                 }
             }
             if let Some(settings) = &self.constraints {
                 // Modes do not depend on the track seed: one analysis per scenario.
                 let description = self.scenario_description(s, x, seeds[0])?;
                 let zeta = min_car_body_damping(&description)?;
-                let min = settings.min_car_body_damping_ratio;
+                let min = limits.factors(settings).1 * settings.min_car_body_damping_ratio;
                 margins[5] = margins[5].min((zeta - min) / min);
             }
             reports.push(row);
@@ -643,7 +826,14 @@ impl VehicleObjective {
         if let Some(settings) = &self.constraints {
             let mut description = self.description_at(x)?;
             description.vehicle.payload.load_case = settings.static_load_case;
-            margins[0] = static_running_margin(&description)?;
+            margins[0] = static_running_margin(&description, limits.factors(settings).0)?;
+            // A limit no scenario of this duty cycle decides (side wheels without a straight
+            // scenario, clearance without a route) has nothing to hold: infinite margin.
+            for i in [3, 6, 7] {
+                if margins[i].is_nan() {
+                    margins[i] = f64::INFINITY;
+                }
+            }
         }
         Ok((reports, margins))
     }
@@ -726,7 +916,7 @@ impl VehicleObjective {
         let baselines = self.baselines_on(seeds)?;
         let per_seed: Vec<(Vec<Vec<PerformanceReport>>, [f64; N_CONSTRAINTS])> = seeds
             .par_iter()
-            .map(|&seed| self.runs_at(x, &[seed]))
+            .map(|&seed| self.runs_against(x, &[seed], Limits::Nominal))
             .collect::<Result<_, StudyError>>()?;
         let mut margins = [f64::NAN; N_CONSTRAINTS];
         let mut reports: Vec<Vec<PerformanceReport>> = vec![Vec::new(); self.scenarios.len()];
@@ -741,16 +931,16 @@ impl VehicleObjective {
     }
 }
 
-/// Margin of the largest static running-tyre deflection of `description` against the tyre's
-/// admissible deflection.
-fn static_running_margin(description: &VehicleDescription) -> Result<f64, StudyError> {
+/// Margin of the largest static running-tyre deflection of `description` against `factor` times
+/// the tyre's admissible deflection.
+fn static_running_margin(description: &VehicleDescription, factor: f64) -> Result<f64, StudyError> {
     let mut model = VehicleModel::new(description)?;
     let equilibrium = model.settle()?;
     let mut worst = f64::INFINITY;
     for (k, info) in model.tyres().iter().enumerate() {
         if info.kind == WheelKind::Driving {
             let deflection = model.tyre_state(k, 0.0, &equilibrium.state).deflection_m;
-            worst = worst.min(margin(deflection, info.max_deflection_m));
+            worst = worst.min(margin(deflection, factor * info.max_deflection_m));
         }
     }
     Ok(worst)

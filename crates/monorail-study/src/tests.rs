@@ -23,13 +23,14 @@ fn every_preset_is_valid_and_the_quick_one_is_the_fixture() {
         assert_eq!(preset.preset, name);
     }
     let quick = config::preset(PresetName::Quick);
-    // The default: all 17 tied variables, a four-scenario duty cycle, constraints on, the
-    // project's metric forms, a three-seed hold-out check.
+    // The default: all 17 tied variables, a five-scenario duty cycle (four straight runs and
+    // a curve), constraints on, the project's metric forms, a three-seed hold-out check.
     assert_eq!(quick.selection.method, SelectionMethod::Given);
     assert!(quick.objective.symmetric_bogies);
     assert_eq!(quick.selection.parameters.len(), 17);
     assert!(quick.selection.parameters.iter().all(|n| n.starts_with("both.")));
-    assert_eq!(quick.objective.scenarios.len(), 4);
+    assert_eq!(quick.objective.scenarios.len(), 5);
+    assert_eq!(quick.objective.scenarios.iter().filter(|s| s.route.is_some()).count(), 1);
     assert_eq!(quick.objective.metrics, monorail_metrics::MetricForms::default());
     assert!(quick.constraints.enabled);
     assert_eq!(quick.objective.holdout_seeds.len(), 3);
@@ -111,6 +112,37 @@ fn duty_cycle_and_constraint_fields_are_validated_by_name() {
         "objective.scenarios[3].name",
     );
     check(&|c| c.objective.holdout_seeds = vec![7, 7], "objective.holdout_seeds");
+    // Route scenarios: a shipped name or a readable scenario file, their own speed profile,
+    // a duration that stays on the route.
+    let on_route = |c: &mut config::OptimiseConfig, route: &str| {
+        c.objective.scenarios[0].route = Some(route.to_owned());
+        c.objective.scenarios[0].speed_kmh = None;
+    };
+    check(&|c| on_route(c, "no_such_scenario.toml"), "objective.scenarios[0].route");
+    check(&|c| on_route(c, " "), "objective.scenarios[0].route");
+    check(
+        &|c| {
+            // 200 km/h for 12 s runs past the S-curve's end.
+            on_route(c, "s_curve");
+            c.objective.scenarios[0].speed_kmh = Some(200.0);
+            c.objective.scenarios[0].duration_s = Some(12.0);
+        },
+        "objective.scenarios[0].speed_kmh",
+    );
+    check(
+        &|c| {
+            on_route(c, "s_curve");
+            c.objective.scenarios[0].duration_s = Some(300.0);
+        },
+        "objective.scenarios[0].duration_s",
+    );
+    check(
+        &|c| c.objective.scenarios[0].duration_s = Some(f64::NAN),
+        "objective.scenarios[0].duration_s",
+    );
+    let mut c = config::preset(PresetName::Quick);
+    on_route(&mut c, "depot_curve");
+    config::validate(&c, &catalogue).expect("a shipped route scenario is valid");
     check(
         &|c| {
             c.simulation.track_seeds = vec![4];
@@ -127,6 +159,12 @@ fn duty_cycle_and_constraint_fields_are_validated_by_name() {
         &|c| c.constraints.min_car_body_damping_ratio = 0.0,
         "constraints.min_car_body_damping_ratio",
     );
+    check(
+        &|c| c.constraints.max_side_wheel_unloading = f64::NAN,
+        "constraints.max_side_wheel_unloading",
+    );
+    check(&|c| c.constraints.search_allowance = 0.5, "constraints.search_allowance");
+    check(&|c| c.constraints.search_allowance = -0.1, "constraints.search_allowance");
     // A file sets any subset; scenarios replace the preset's list whole.
     let text = "[objective]\nholdout_seeds = []\n[[objective.scenarios]]\nname = \"slow\"\n\
                 weight = 2.0\nspeed_kmh = 30.0\nload_case = \"aw2\"\n[constraints]\nenabled = false\n";
@@ -145,15 +183,15 @@ fn duty_cycle_and_constraint_fields_are_validated_by_name() {
 
 #[test]
 fn margins_round_trip_through_json_and_decide_feasibility() {
-    let s = Scores::with_margins([1.0; 4], 1.0, [0.5, 0.0, f64::INFINITY, 0.1, 0.2, 0.3]);
+    let s = Scores::with_margins([1.0; 4], 1.0, [0.5, 0.0, f64::INFINITY, 0.1, 0.2, 0.3, 0.4, 0.5]);
     assert!(s.feasible());
     let text = serde_json::to_string(&s).unwrap();
     let back: Scores = serde_json::from_str(&text).unwrap();
     assert_eq!(back, s);
-    let bad = Scores::with_margins([1.0; 4], 1.0, [0.5, -1e-9, 0.3, 0.1, 0.2, 0.3]);
+    let bad = Scores::with_margins([1.0; 4], 1.0, [0.5, -1e-9, 0.3, 0.1, 0.2, 0.3, 0.4, 0.5]);
     assert!(!bad.feasible());
     assert_eq!(bad.worst_margin(), Some((1, -1e-9)));
-    let nan = Scores::with_margins([1.0; 4], 1.0, [0.5, f64::NAN, 0.3, 0.1, 0.2, 0.3]);
+    let nan = Scores::with_margins([1.0; 4], 1.0, [0.5, f64::NAN, 0.3, 0.1, 0.2, 0.3, 0.4, 0.5]);
     assert!(!nan.feasible(), "an unevaluated constraint is not met");
     let nan_back: Scores = serde_json::from_str(&serde_json::to_string(&nan).unwrap()).unwrap();
     assert!(nan_back.margins.unwrap()[1].is_nan());
@@ -544,23 +582,17 @@ fn the_duty_cycle_normalises_each_scenario_and_records_every_margin() {
         .map(|n| DesignVariable::from_name(n).unwrap())
         .collect();
     let scenarios = vec![
-        Scenario {
-            name: "a".into(),
-            weight: 3.0,
-            speed_kmh: Some(60.0),
-            load_case: Some(LoadCase::Aw0),
-        },
-        Scenario {
-            name: "b".into(),
-            weight: 1.0,
-            speed_kmh: Some(40.0),
-            load_case: Some(LoadCase::Aw3),
-        },
+        Scenario::straight("a", 3.0, Some(60.0), Some(LoadCase::Aw0)),
+        Scenario::straight("b", 1.0, Some(40.0), Some(LoadCase::Aw3)),
     ];
     let metrics = metrics_config(config::SensorChoice::Maximum);
     let objective = monorail_metrics::Objective::equal_weights();
+    // The default 10-s records: the side-wheel limits are statistics of the record, sized for
+    // its length.
+    let mut vehicle = short_vehicle();
+    vehicle.run.duration_s = 12.0;
     let model = VehicleObjective::duty_cycle(
-        short_vehicle(),
+        vehicle,
         variables,
         scenarios,
         vec![1],
@@ -599,4 +631,81 @@ fn the_duty_cycle_normalises_each_scenario_and_records_every_margin() {
     assert_eq!(holdout.scores.g, [1.0; 4]);
     assert_eq!(holdout.scenarios.len(), 2);
     assert!(holdout.scores.margins.is_some());
+    // The search's margins are against the limits tightened by the allowance a; the hold-out
+    // check's against the nominal ones. On the same draw (seed 1) they map exactly: an upper
+    // limit L gives m_search = 1 − (1 − m)/(1 − a), the damping ratio's lower limit
+    // m_search = (1 + m)/(1 + a) − 1.
+    let a = ConstraintSettings::project_default().search_allowance;
+    assert!(a > 0.0);
+    let nominal = model.holdout(&[0.0, 0.0], &[1]).unwrap().scores.margins.unwrap();
+    for (i, (search, nominal)) in m.iter().zip(nominal).enumerate() {
+        if CONSTRAINT_NAMES[i] == "car_body_clearance" {
+            // No route in this duty cycle: nothing to limit, under either limit.
+            assert_eq!((*search, nominal), (f64::INFINITY, f64::INFINITY));
+            continue;
+        }
+        let expected = if CONSTRAINT_NAMES[i] == "car_body_damping_ratio" {
+            (1.0 + nominal) / (1.0 + a) - 1.0
+        } else {
+            1.0 - (1.0 - nominal) / (1.0 - a)
+        };
+        assert!(
+            (search - expected).abs() <= 1e-12 * expected.abs().max(1.0),
+            "{}: search margin {search}, nominal {nominal}",
+            CONSTRAINT_NAMES[i]
+        );
+        // Tighter wherever the value is not zero (a wheel that never left its wall has
+        // margin 1 under any limit).
+        assert!(
+            *search < nominal || (nominal == 1.0 && *search == 1.0),
+            "{}: the search limit is not tighter",
+            CONSTRAINT_NAMES[i]
+        );
+    }
+}
+
+#[test]
+fn a_route_scenario_decides_the_clearance_and_leaves_the_side_wheels_to_straight_track() {
+    use crate::objective::{ConstraintSettings, DesignVariable, Scenario, VehicleObjective};
+    use monorail_vehicle::RunSummary;
+    let variables = vec![DesignVariable::from_name("both.air_spring.ky").unwrap()];
+    let mut curve = Scenario::straight("S-curve", 1.0, None, None);
+    curve.route = Some("s_curve".into());
+    // 8 s from station 20 m at 60 km/h: into the left-hand arc, where the body swings out.
+    curve.duration_s = Some(8.0);
+    let build = |scenarios: Vec<Scenario>| {
+        VehicleObjective::duty_cycle(
+            short_vehicle(),
+            variables.clone(),
+            scenarios,
+            vec![1],
+            crate::objective::metrics_config(config::SensorChoice::Maximum),
+            monorail_metrics::Objective::equal_weights(),
+            Some(ConstraintSettings::project_default()),
+        )
+        .unwrap()
+    };
+    let only_curve = build(vec![curve.clone()]);
+    let nominal = only_curve.holdout(&[0.0], &[1]).unwrap().scores.margins.unwrap();
+    // No straight scenario: the side-wheel limits have nothing to judge.
+    assert_eq!(nominal[3], f64::INFINITY);
+    assert_eq!(nominal[6], f64::INFINITY);
+    // The clearance margin is the envelope's own: the smallest gap over the half-width.
+    let output = only_curve.run_scenario(0, &[0.0], 1).unwrap();
+    let curving = RunSummary::from_run(&output).curving.expect("a route run");
+    let expected = curving.min_clearance_margin_m / curving.envelope_half_width_m;
+    assert!((nominal[7] - expected).abs() < 1e-12, "{} vs {expected}", nominal[7]);
+    assert!(nominal[7] > 0.0 && nominal[7] < 1.0, "{}", nominal[7]);
+    // The body swings out in the arc: less clearance than at rest (car half-width 1.25 m of
+    // the 2.0 m envelope leaves 0.375 of it).
+    assert!(nominal[7] < 0.375 - 1e-3, "no swing: {}", nominal[7]);
+    // A softer hanger shear path (air spring ky) does not change the swing's quasi-static
+    // part, but the design changes the route run: the objective sees it.
+    let soft = only_curve.evaluate(&[-0.3]).unwrap();
+    assert_ne!(soft.g, [1.0; 4]);
+    // With a straight scenario beside it the side wheels are judged, on the straight run only.
+    let both = build(vec![Scenario::straight("straight", 1.0, None, None), curve]);
+    let m = both.holdout(&[0.0], &[1]).unwrap().scores.margins.unwrap();
+    assert!(m[3].is_finite() && m[6].is_finite());
+    assert_eq!(m[7], nominal[7]);
 }

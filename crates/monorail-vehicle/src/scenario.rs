@@ -518,6 +518,19 @@ impl Scenario {
         Ok(self)
     }
 
+    /// The same scenario at the constant speed `speed_m_per_s` (m/s; its speed phases
+    /// dropped). Errors when the speed is not positive and finite, or when the run would leave
+    /// the route.
+    pub fn with_constant_speed(mut self, speed_m_per_s: f64) -> Result<Scenario, VehicleError> {
+        self.speed = SpeedProfile::constant(speed_m_per_s)?;
+        self.check_placement(self.duration_s).map_err(|_| VehicleError::InvalidField {
+            field: "speed".to_owned(),
+            value: speed_m_per_s,
+            reason: "at this speed the run leaves the route before it ends",
+        })?;
+        Ok(self)
+    }
+
     /// The same scenario with load case `case`.
     pub fn with_load_case(mut self, case: LoadCase) -> Scenario {
         self.load_case = Some(case);

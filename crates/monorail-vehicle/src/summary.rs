@@ -26,6 +26,8 @@ pub struct TyreSummary {
     pub peak_radial_force_n: f64,
     /// Root mean square of the radial force, N.
     pub rms_radial_force_n: f64,
+    /// Standard deviation of the radial force about its mean, N: the dynamic load fluctuation.
+    pub std_radial_force_n: f64,
     /// Largest radial deflection, m.
     pub peak_deflection_m: f64,
     /// The tyre's rated radial load, N.
@@ -43,6 +45,20 @@ impl TyreSummary {
     /// Peak deflection over the admissible one (> 1: beyond its limit).
     pub fn deflection_ratio(&self) -> f64 {
         self.peak_deflection_m / self.max_deflection_m
+    }
+
+    /// Dynamic unloading ratio 3σ/F₀: three standard deviations of the radial force over its
+    /// static load (for a side wheel, its preload). At r the preload covers the fluctuation to
+    /// 3σ/r: for a Gaussian load the wheel is off its wall a fraction Φ(−3/r) of the time
+    /// (0.13 % at r = 1, 0.8 % at r = 1.25).
+    /// A second-moment statistic, it varies far less from one track draw to the next than the
+    /// contact-loss fraction, which counts the tail alone. Infinite without a static load.
+    pub fn unloading_ratio(&self) -> f64 {
+        if self.static_radial_force_n > 0.0 {
+            3.0 * self.std_radial_force_n / self.static_radial_force_n
+        } else {
+            f64::INFINITY
+        }
     }
 }
 
@@ -159,6 +175,16 @@ fn rms(values: &[f64]) -> f64 {
     (values.iter().map(|v| v * v).sum::<f64>() / values.len() as f64).sqrt()
 }
 
+/// Standard deviation about the mean (population form, 1/n), two-pass.
+fn std_dev(values: &[f64]) -> f64 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    let n = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    (values.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n).sqrt()
+}
+
 fn max_of(values: &[f64]) -> f64 {
     values.iter().copied().fold(f64::NEG_INFINITY, f64::max)
 }
@@ -182,6 +208,7 @@ impl RunSummary {
                 static_radial_force_n: t.static_radial_force_n,
                 peak_radial_force_n: max_of(&t.radial_force_n),
                 rms_radial_force_n: rms(&t.radial_force_n),
+                std_radial_force_n: std_dev(&t.radial_force_n),
                 peak_deflection_m: max_of(&t.deflection_m),
                 rated_load_n: t.rated_load_n,
                 max_deflection_m: t.max_deflection_m,
@@ -228,6 +255,12 @@ impl RunSummary {
     /// The tyres of one kind.
     pub fn tyres_of(&self, kind: WheelKind) -> impl Iterator<Item = &TyreSummary> {
         self.tyres.iter().filter(move |t| t.kind == kind)
+    }
+
+    /// Largest dynamic unloading ratio 3σ/F₀ among the tyres of `kind`
+    /// ([`TyreSummary::unloading_ratio`]).
+    pub fn max_unloading_ratio(&self, kind: WheelKind) -> f64 {
+        self.tyres_of(kind).map(TyreSummary::unloading_ratio).fold(0.0, f64::max)
     }
 
     /// Largest contact-loss fraction among the tyres of `kind`.

@@ -442,3 +442,16 @@ fn a_bad_segment_or_phase_is_reported_on_its_own_line() {
         other => panic!("expected a scenario error, got {other:?}"),
     }
 }
+
+#[test]
+fn a_scenario_runs_at_a_constant_speed_that_keeps_it_on_its_route() {
+    let s_curve = Scenario::builtin("s_curve").unwrap();
+    let slow = s_curve.clone().with_constant_speed(40.0 / 3.6).unwrap();
+    assert!(slow.speed().is_constant());
+    assert_eq!(slow.speed().initial_m_per_s(), 40.0 / 3.6);
+    assert_eq!(slow.route(), s_curve.route());
+    // 20 s at 200 km/h is 1.1 km: past the end of the 360 m route.
+    let err = s_curve.clone().with_constant_speed(200.0 / 3.6).unwrap_err();
+    assert!(err.to_string().contains("leaves the route"), "{err}");
+    assert!(s_curve.with_constant_speed(f64::NAN).is_err());
+}

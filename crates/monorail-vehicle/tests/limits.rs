@@ -177,8 +177,26 @@ fn run_summary_matches_the_record_it_summarises() {
         let peak = series.radial_force_n.iter().copied().fold(f64::MIN, f64::max);
         assert_eq!(t.peak_radial_force_n, peak);
         assert!(t.rms_radial_force_n > 0.0 && t.rms_radial_force_n <= peak);
+        // σ² = rms² − mean² (the summary computes σ in two passes about the mean; the
+        // one-pass identity loses about rms²·1e-16·n to cancellation, far below 1e-9·rms²).
+        let mean = series.radial_force_n.iter().sum::<f64>() / n;
+        let var = t.rms_radial_force_n.powi(2) - mean * mean;
+        assert!(
+            (t.std_radial_force_n.powi(2) - var).abs() <= 1e-9 * t.rms_radial_force_n.powi(2),
+            "{}: σ {} against rms {} and mean {mean}",
+            t.name,
+            t.std_radial_force_n,
+            t.rms_radial_force_n
+        );
     }
     assert!(s.max_contact_loss(WheelKind::Guide) > 0.0);
+    // The side wheel that leaves its wall most often has a fluctuation beyond its preload.
+    let worst = s
+        .tyres_of(WheelKind::Guide)
+        .chain(s.tyres_of(WheelKind::Stable))
+        .max_by(|a, b| a.contact_loss_fraction.total_cmp(&b.contact_loss_fraction))
+        .unwrap();
+    assert!(worst.unloading_ratio() > 1.0, "{}: {}", worst.name, worst.unloading_ratio());
     for (a, series) in s.air_springs.iter().zip(&out.air_springs) {
         assert_eq!(a.static_lateral_shear_n, series.static_force_n[1]);
         assert!(a.stroke_min_m < 0.0 && a.stroke_max_m > 0.0, "{}", a.name);
