@@ -461,6 +461,13 @@ pub(crate) fn run(args: OptimiseArgs) -> anyhow::Result<()> {
                 let mut writer = CheckpointWriter::staged(&out)?.with_stop_flag(Arc::clone(&stop));
                 writer.write_meta::<_, SensitivitySummary>(&context, None, None)?;
                 let mut records = vec![driver::baseline(&model, &settings)?];
+                if let Some(error) = &records[0].error {
+                    tracing::warn!(
+                        "the baseline vehicle is infeasible ({error}); the search looks for \
+                         feasible designs and fails if it finds none: check the [constraints] \
+                         limits and the record length (simulation.duration_s) they are judged on"
+                    );
+                }
                 writer.write(&records, None)?;
                 let (selection, sensitivity, sobol_records) = driver::select_checkpointed(
                     &model,
@@ -632,7 +639,9 @@ struct ParameterChange {
 struct ConstraintReport {
     name: &'static str,
     limits: &'static str,
-    margin: f64,
+    /// (limit − value)/limit; null when no scenario of the duty cycle judges it (no route for
+    /// the clearance, no straight run for the side wheels): nothing to limit.
+    margin: Option<f64>,
     satisfied: bool,
     /// Within [`ACTIVE_MARGIN`] of its limit: the constraint shapes the optimum.
     active: bool,
@@ -653,7 +662,7 @@ fn constraint_reports(scores: &Scores) -> Vec<ConstraintReport> {
         .map(|((&name, limits), margin)| ConstraintReport {
             name,
             limits,
-            margin,
+            margin: (margin != f64::INFINITY).then_some(margin),
             satisfied: margin >= 0.0,
             active: margin < ACTIVE_MARGIN,
         })
@@ -1221,7 +1230,10 @@ fn print_summary(
             } else {
                 ""
             };
-            println!("    {:<34} {:+.4}{flag}", c.name, c.margin);
+            match c.margin {
+                Some(m) => println!("    {:<34} {m:+.4}{flag}", c.name),
+                None => println!("    {:<34} not judged by any scenario", c.name),
+            }
         }
     }
     let bound = at_bound(context, finished, &best.x);

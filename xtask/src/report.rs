@@ -469,6 +469,7 @@ fn optimise(dir: &Path, page: &mut Page) -> anyhow::Result<()> {
     }
     page.para("Largest static tyre deflection, m (a constraint only where a limit is set).");
     page.table(&["wheels", "before, m", "after, m", "limit, m", "margin, m"], &rows);
+    constraint_table(page, &result);
     page.end();
 
     page.section("convergence", "Convergence");
@@ -530,6 +531,73 @@ fn optimise(dir: &Path, page: &mut Page) -> anyhow::Result<()> {
 }
 
 /// Each parameter's x-range from run.json's selection bounds (only those set explicitly).
+/// The duty cycle's constraints at the optimum: the margin on the search's draws (against the
+/// limits tightened by the search allowance) and on the hold-out draws (nominal limits), with
+/// a warning for every violated or active one and for a hold-out ob far from the search's.
+fn constraint_table(page: &mut Page, result: &Value) {
+    let Some(search) = result["constraints"].as_array().filter(|c| !c.is_empty()) else {
+        return;
+    };
+    let holdout = &result["holdout"];
+    let held = holdout["constraints"].as_array();
+    let margin_cell = |key: String, c: &Value| match c["margin"].as_f64() {
+        Some(m) => num_cell(&key, m),
+        None => text_cell("not judged"),
+    };
+    let mut rows = Vec::new();
+    for (i, c) in search.iter().enumerate() {
+        let name = text_of(&c["name"]);
+        let h = held.and_then(|h| h.get(i));
+        let status = match (c["satisfied"].as_bool(), h.and_then(|h| h["satisfied"].as_bool())) {
+            (Some(false), _) => "violated in the search",
+            (_, Some(false)) => "VIOLATED on the hold-out draws",
+            _ if c["active"] == true => "active",
+            _ => "",
+        };
+        if !status.is_empty() && status != "active" {
+            page.warnings.push(format!("Constraint {name}: {status}."));
+        }
+        rows.push(format!(
+            "{}{}{}{}{}",
+            text_cell(&name),
+            text_cell(&text_of(&c["limits"])),
+            margin_cell(format!("constraints.{i}.margin"), c),
+            h.map_or_else(
+                || text_cell("no hold-out"),
+                |h| { margin_cell(format!("holdout.constraints.{i}.margin"), h) }
+            ),
+            text_cell(status),
+        ));
+    }
+    page.para(
+        "Constraint margins (limit − value)/limit of the best design: ≥ 0 satisfied. The search \
+         holds designs to limits tightened by its allowance; the hold-out check re-runs the \
+         design on unseen track draws against the nominal limits. \"not judged\": no scenario \
+         of the duty cycle decides it.",
+    );
+    page.table(&["constraint", "what it limits", "search margin", "hold-out margin", ""], &rows);
+    if let (Some(ob), Some(change)) =
+        (holdout["ob"].as_f64(), holdout["ob_relative_change"].as_f64())
+    {
+        page.para(&format!(
+            "Hold-out check on track seeds {}: ob = {} ({:+.1} % from the search's), every \
+             scenario re-run.",
+            holdout["track_seeds"],
+            fmt_num(ob),
+            1e2 * change
+        ));
+    }
+    if let Some(change) = holdout["ob_relative_change"].as_f64()
+        && change.abs() > 0.05
+    {
+        page.warnings.push(format!(
+            "The hold-out ob differs from the search's by {:+.1} %: the optimum is tuned to the \
+             search's track draw.",
+            1e2 * change
+        ));
+    }
+}
+
 fn parameter_ranges(run: &Value) -> Vec<(String, (f64, f64))> {
     run["config"]["selection"]["bounds"]
         .as_object()

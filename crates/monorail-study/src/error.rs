@@ -75,13 +75,13 @@ pub enum StudyError {
     Metrics(#[from] MetricsError),
     /// The sensitivity analysis failed.
     #[error("sensitivity step failed: {0}")]
-    Sensitivity(#[from] SensitivityError),
+    Sensitivity(SensitivityError),
     /// The Sobol step's evaluation or analysis failed (the message names the row or cause).
     #[error("sensitivity step failed: {0}")]
     SensitivityRun(String),
     /// The optimiser failed.
     #[error("annealing failed: {0}")]
-    Anneal(#[from] AnnealError),
+    Anneal(AnnealError),
     /// A configuration problem.
     #[error(transparent)]
     Config(#[from] ConfigError),
@@ -116,4 +116,18 @@ pub enum StudyError {
     /// A recorded result does not hold what the method guarantees (a bug, reported not hidden).
     #[error("internal inconsistency: {0}")]
     Inconsistent(String),
+}
+
+// The optimiser's and the sensitivity step's errors are part of the message, not a source:
+// an error chain printed whole (`{:#}`) would say them twice.
+impl From<AnnealError> for StudyError {
+    fn from(err: AnnealError) -> Self {
+        StudyError::Anneal(err)
+    }
+}
+
+impl From<SensitivityError> for StudyError {
+    fn from(err: SensitivityError) -> Self {
+        StudyError::Sensitivity(err)
+    }
 }

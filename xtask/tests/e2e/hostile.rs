@@ -619,6 +619,15 @@ fn study_cases(dir: &Path) -> Vec<Case> {
     let deflection =
         cfg("c-deflection.toml", "[constraints.max_static_deflection_m]\ndriving = 1e-9\n");
     let type_err = cfg("c-type.toml", "seed = \"three\"\n");
+    let scenario = |route: &str, extra: &str| {
+        format!(
+            "[[objective.scenarios]]\nname = \"curve\"\nweight = 1.0\nroute = \"{route}\"\n{extra}"
+        )
+    };
+    let route_missing = cfg("c-route-missing.toml", &scenario("no-such-route.toml", ""));
+    let route_bad = cfg("c-route-bad.toml", &scenario("vehicle.toml", ""));
+    let route_long = cfg("c-route-long.toml", &scenario("s_curve", "duration_s = 600.0\n"));
+    let route_fast = cfg("c-route-fast.toml", &scenario("s_curve", "speed_kmh = 400.0\n"));
     let jsonl_bad = put(dir, "x-bad.jsonl", "{\"front.air_spring.cz\": \n");
     let jsonl_range = put(dir, "x-range.jsonl", "{\"front.air_spring.cz\": 7.0}\n");
     let jsonl_name = put(dir, "x-name.jsonl", "{\"front.flux.capacitor\": 0.1}\n");
@@ -682,6 +691,30 @@ fn study_cases(dir: &Path) -> Vec<Case> {
         case("opt-catalogue-fifo", 2, "not a regular file", &op(&["--config", catalogue_fifo])),
         case("opt-deflection", 2, "max_static_deflection_m", &op(&["--config", deflection])),
         case("opt-type", 2, "line 1", &op(&["--config", type_err])),
+        case(
+            "opt-route-missing",
+            2,
+            "objective.scenarios[0].route",
+            &op(&["--config", route_missing]),
+        ),
+        case(
+            "opt-route-not-scenario",
+            2,
+            "objective.scenarios[0].route",
+            &op(&["--config", route_bad]),
+        ),
+        case(
+            "opt-route-too-long",
+            2,
+            "objective.scenarios[0].duration_s",
+            &op(&["--config", route_long]),
+        ),
+        case(
+            "opt-route-too-fast",
+            2,
+            "objective.scenarios[0].speed_kmh",
+            &op(&["--config", route_fast]),
+        ),
         case(
             "opt-work-limit",
             2,

@@ -273,7 +273,7 @@ fn a_deflection_limit_is_enforced_on_every_accepted_point() {
 const DUTY: &str = r#"
 seed = 2
 [simulation]
-duration_s = 7.0
+duration_s = 12.0
 transient_s = 2.0
 [objective]
 holdout_seeds = [21]
@@ -303,11 +303,16 @@ fn the_default_objective_reports_margins_bounds_and_the_holdout_check() {
     assert!(stdout.contains("constraint margins") && stdout.contains("hold-out"), "{stdout}");
     let result = read_json(&dir.join("out/result.json"));
     let constraints = result["constraints"].as_array().expect("constraint list");
-    assert_eq!(constraints.len(), 6);
+    assert_eq!(constraints.len(), 8);
     for c in constraints {
+        assert_eq!(c["satisfied"], true);
+        if c["name"] == "car_body_clearance" {
+            // No route in this duty cycle: nothing judges the clearance.
+            assert!(c["margin"].is_null(), "{c}");
+            continue;
+        }
         // The optimum is feasible: every margin is non-negative and says so.
         assert!(num(&c["margin"], "margin") >= 0.0, "{c}");
-        assert_eq!(c["satisfied"], true);
     }
     let scenarios = result["scenarios"].as_array().expect("scenarios");
     assert_eq!(scenarios.len(), 2);
@@ -322,12 +327,12 @@ fn the_default_objective_reports_margins_bounds_and_the_holdout_check() {
     let holdout = &result["holdout"];
     assert_eq!(holdout["track_seeds"], serde_json::json!([21]));
     assert_eq!(holdout["scenarios"].as_array().unwrap().len(), 2);
-    assert_eq!(holdout["constraints"].as_array().unwrap().len(), 6);
+    assert_eq!(holdout["constraints"].as_array().unwrap().len(), 8);
     let best: Vec<String> = result["best_x"].as_object().unwrap().keys().cloned().collect();
     assert_eq!(best, ["both.air_spring.cz", "both.driving_wheel.kr"]);
     let evaluations = read(&dir.join("out/evaluations.csv"));
     let header = evaluations.lines().next().unwrap();
-    assert!(header.ends_with(",margin_car_body_damping_ratio"), "{header}");
+    assert!(header.ends_with(",margin_car_body_clearance"), "{header}");
     assert!(header.contains(",margin_running_tyre_static_deflection,"), "{header}");
 }
 
