@@ -325,13 +325,13 @@ pub const CONSTRAINT_DESCRIPTIONS: [&str; N_CONSTRAINTS] = [
     "largest radial deflection of a running tyre in any scenario, m, against max_deflection_m",
     "largest radial load of any wheel in any scenario, N, against its rated_load_n",
     "largest fraction of the recorded time a guide or stable wheel is off its wall in a \
-     straight-track scenario, against constraints.max_side_wheel_contact_loss",
+     scenario without curves, against constraints.max_side_wheel_contact_loss",
     "largest air-spring travel towards its bump or rebound stop in any scenario, m, against \
      the stop's free travel",
     "smallest damping ratio of a car-body suspension mode in any scenario's load case and \
      speed, against constraints.min_car_body_damping_ratio",
     "largest dynamic unloading ratio 3 sigma / F0 of a guide or stable wheel in a \
-     straight-track scenario (three standard deviations of its radial force over its static \
+     scenario without curves (three standard deviations of its radial force over its static \
      preload, dimensionless), against constraints.max_side_wheel_unloading",
     "largest lateral distance of a car-body envelope point from the track centreline in a \
      route scenario (the swinging car body in a curve), m, against the clearance envelope's \
@@ -398,10 +398,11 @@ fn margin(value: f64, limit: f64) -> f64 {
 }
 
 /// The constraint margins of one scenario's run (NaN for the ones it does not decide). The
-/// side-wheel contact and unloading limits judge straight track only: in a curve the
-/// quasi-static curving force unloads the inner guide wheels by design, and the load
-/// fluctuation about the straight-track preload is no longer a random one. A run on a route
-/// decides the car-body clearance instead.
+/// side-wheel contact and unloading limits judge runs without horizontal curves only (straight
+/// track, or a route that only climbs, falls or brakes): in a curve the quasi-static curving
+/// force unloads the inner side wheels by design, and the load fluctuation about the
+/// straight-track preload is no longer a random one. A run on a route decides the car-body
+/// clearance.
 fn run_margins(
     summary: &RunSummary,
     settings: &ConstraintSettings,
@@ -419,7 +420,7 @@ fn run_margins(
         .map(|t| margin(t.peak_radial_force_n, upper * t.rated_load_n))
         .fold(f64::INFINITY, f64::min);
     let side = [WheelKind::Guide, WheelKind::Stable];
-    if summary.curving.is_none() {
+    if summary.curving.as_ref().is_none_or(|c| c.max_abs_curvature_per_m == 0.0) {
         let loss = side.iter().map(|&k| summary.max_contact_loss(k)).fold(0.0, f64::max);
         m[3] = margin(loss, upper * settings.max_side_wheel_contact_loss);
         let unloading = side.iter().map(|&k| summary.max_unloading_ratio(k)).fold(0.0, f64::max);
@@ -896,6 +897,12 @@ impl VehicleObjective {
                 g: g_s,
                 ob: ob_s,
             });
+        }
+        // The weights sum to 1 up to rounding (six of 1/6 make 0.9999999999999999): divide by
+        // their sum, so that a design equal to the baseline scores exactly 1.
+        let total: f64 = self.scenarios.iter().map(|s| s.weight).sum();
+        for g_i in &mut g {
+            *g_i /= total;
         }
         Ok((self.finish(g, margins)?, per))
     }

@@ -23,14 +23,14 @@ fn every_preset_is_valid_and_the_quick_one_is_the_fixture() {
         assert_eq!(preset.preset, name);
     }
     let quick = config::preset(PresetName::Quick);
-    // The default: all 17 tied variables, a five-scenario duty cycle (four straight runs and
-    // a curve), constraints on, the project's metric forms, a three-seed hold-out check.
+    // The default: all 17 tied variables, a six-scenario duty cycle (four straight runs, a
+    // curve and a braking run), constraints on, the project's metric forms, a three-seed hold-out check.
     assert_eq!(quick.selection.method, SelectionMethod::Given);
     assert!(quick.objective.symmetric_bogies);
     assert_eq!(quick.selection.parameters.len(), 17);
     assert!(quick.selection.parameters.iter().all(|n| n.starts_with("both.")));
-    assert_eq!(quick.objective.scenarios.len(), 5);
-    assert_eq!(quick.objective.scenarios.iter().filter(|s| s.route.is_some()).count(), 1);
+    assert_eq!(quick.objective.scenarios.len(), 6);
+    assert_eq!(quick.objective.scenarios.iter().filter(|s| s.route.is_some()).count(), 2);
     assert_eq!(quick.objective.metrics, monorail_metrics::MetricForms::default());
     assert!(quick.constraints.enabled);
     assert_eq!(quick.objective.holdout_seeds.len(), 3);
@@ -708,4 +708,10 @@ fn a_route_scenario_decides_the_clearance_and_leaves_the_side_wheels_to_straight
     let m = both.holdout(&[0.0], &[1]).unwrap().scores.margins.unwrap();
     assert!(m[3].is_finite() && m[6].is_finite());
     assert_eq!(m[7], nominal[7]);
+    // A route without curves (braking on a gradient) is judged for the side wheels too.
+    let mut braking = Scenario::straight("braking", 1.0, None, None);
+    braking.route = Some("gradient_braking".into());
+    braking.duration_s = Some(8.0);
+    let m = build(vec![braking]).holdout(&[0.0], &[1]).unwrap().scores.margins.unwrap();
+    assert!(m[3].is_finite() && m[6].is_finite() && m[7].is_finite(), "{m:?}");
 }
