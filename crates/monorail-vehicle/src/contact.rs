@@ -39,6 +39,13 @@
 //! couple −(M·a)a + M_z e_r, plus the gyroscopic reaction −I_s Ω (ω_c × a) of the spinning
 //! wheel being turned with its carrier. The guideway (ground) takes the reaction.
 //!
+//! # Optional excitations (docs/vehicle.md)
+//! - Run-out: the effective radius is R + e·cos(θ + φ) with θ = x/R, x the guideway coordinate
+//!   under the wheel centre (the distance rolled since the guideway origin, slip and deflection
+//!   neglected), so δ gains e·cos(θ + φ)·|n⊥| and δ̇ gains −e·sin(θ + φ)·|n⊥|·v_x/R.
+//! - Girder joints: the running surfaces' irregularity u and slope u′ gain the joint profile
+//!   ([`GirderJoints`]) at the same coordinate.
+//!
 //! With `axial_slip_force == false` (guide/stable wheels only, the "horizontal spring"
 //! simplification) F_y and M_z are set to zero: the wheel is a radial spring–damper with
 //! rolling friction only.
@@ -49,6 +56,7 @@ use std::sync::Arc;
 use monorail_track::{Guideway, Rail};
 
 use crate::drive::DriveLink;
+use crate::excitation::GirderJoints;
 use crate::frame::{FrameMotion, LocalTrack};
 use monorail_tyre::{ContactForces, ContactKinematics, Tyre};
 use nalgebra::Vector3;
@@ -162,6 +170,26 @@ pub struct TyreContact {
     /// Rolling-resistance coefficient f_r (on a route; 0 on straight track): a moment
     /// −f_r·F_r·|p − c| against the spin.
     rolling_resistance: f64,
+    /// The optional excitations (`None`: neither; boxed to keep the element small).
+    excitation: Option<Box<TyreExcitation>>,
+}
+
+/// The optional excitations of one tyre contact.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct TyreExcitation {
+    /// Radial run-out (`None`: a round tyre).
+    runout: Option<Runout>,
+    /// Girder joint steps of the running surfaces (`None`: none; walls never carry them).
+    joints: Option<GirderJoints>,
+}
+
+/// Radial run-out of one tyre: effective radius R + e·cos(x/R + φ).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Runout {
+    /// Amplitude e, m.
+    pub(crate) amplitude_m: f64,
+    /// Phase φ, rad.
+    pub(crate) phase_rad: f64,
 }
 
 /// Construction data of a [`TyreContact`].
@@ -183,6 +211,10 @@ pub(crate) struct TyreContactSpec {
     pub(crate) frame: Option<Arc<FrameMotion>>,
     pub(crate) drive: Option<DriveLink>,
     pub(crate) rolling_resistance: f64,
+    /// Radial run-out (`None`: a round tyre).
+    pub(crate) runout: Option<Runout>,
+    /// Girder joint steps (used on running surfaces only).
+    pub(crate) joints: Option<GirderJoints>,
 }
 
 impl TyreContact {
@@ -204,6 +236,14 @@ impl TyreContact {
             frame: spec.frame,
             drive: spec.drive,
             rolling_resistance: spec.rolling_resistance,
+            excitation: {
+                let joints = match spec.surface {
+                    ContactSurface::LeftRunning | ContactSurface::RightRunning => spec.joints,
+                    ContactSurface::LeftWall | ContactSurface::RightWall => None,
+                };
+                (spec.runout.is_some() || joints.is_some())
+                    .then(|| Box::new(TyreExcitation { runout: spec.runout, joints }))
+            },
         }
     }
 
@@ -237,21 +277,34 @@ impl TyreContact {
         self.wheel
     }
 
+    /// The guideway's irregularity sample at guideway coordinate `x_m`, with the girder
+    /// joints added on a running surface that has them.
+    #[inline(always)]
+    fn surface_sample(&self, x_m: f64) -> monorail_track::RailSample {
+        let mut sample = self.guideway.sample(self.surface.rail(), x_m);
+        if let Some(joints) = self.excitation.as_ref().and_then(|x| x.joints.as_ref()) {
+            let (value_m, slope) = joints.sample(x_m);
+            sample.value_m += value_m;
+            sample.slope += slope;
+        }
+        sample
+    }
+
     /// Surface normal n (towards the wheel), the centre's height h above the surface (m), the
     /// velocity of the frame relative to the guideway material at the centre (m/s, so that
-    /// v_c + it is the centre's velocity relative to the material) and the frame's yaw rate
-    /// (rad/s; 0 on straight track).
+    /// v_c + it is the centre's velocity relative to the material), the frame's yaw rate
+    /// (rad/s; 0 on straight track) and the guideway coordinate under the centre (m).
     #[inline(always)]
     fn surface_frame(
         &self,
         time_s: f64,
         centre: &Vector3<f64>,
-    ) -> (Vector3<f64>, f64, Vector3<f64>, f64) {
+    ) -> (Vector3<f64>, f64, Vector3<f64>, f64, f64) {
         if let Some(frame) = &self.frame {
             return self.surface_on_route(frame, time_s, centre);
         }
         let x_track_m = self.speed_m_per_s * time_s + centre.x;
-        let sample = self.guideway.sample(self.surface.rail(), x_track_m);
+        let sample = self.surface_sample(x_track_m);
         let inv_norm = 1.0 / (1.0 + sample.slope * sample.slope).sqrt();
         let frame_velocity = Vector3::new(self.speed_m_per_s, 0.0, 0.0);
         match self.surface {
@@ -260,18 +313,21 @@ impl TyreContact {
                 (centre.z - sample.value_m) * inv_norm,
                 frame_velocity,
                 0.0,
+                x_track_m,
             ),
             ContactSurface::LeftWall => (
                 Vector3::new(sample.slope * inv_norm, -inv_norm, 0.0),
                 (self.wall_half_width_m + sample.value_m - centre.y) * inv_norm,
                 frame_velocity,
                 0.0,
+                x_track_m,
             ),
             ContactSurface::RightWall => (
                 Vector3::new(-sample.slope * inv_norm, inv_norm, 0.0),
                 (centre.y + self.wall_half_width_m - sample.value_m) * inv_norm,
                 frame_velocity,
                 0.0,
+                x_track_m,
             ),
         }
     }
@@ -285,7 +341,7 @@ impl TyreContact {
         frame: &FrameMotion,
         time_s: f64,
         centre: &Vector3<f64>,
-    ) -> (Vector3<f64>, f64, Vector3<f64>, f64) {
+    ) -> (Vector3<f64>, f64, Vector3<f64>, f64, f64) {
         let f = frame.state(time_s);
         let station_guess = f.station_m + centre.x;
         let local = LocalTrack::at(frame.route(), &f, station_guess);
@@ -293,7 +349,8 @@ impl TyreContact {
         // The station of the cross-section through the centre (one Newton step on the tangent;
         // the remaining error is O(κ·Δs²), micrometres).
         let station = station_guess + offset.dot(&local.tangent_h);
-        let sample = self.guideway.sample(self.surface.rail(), station - frame.start_station_m());
+        let x_m = station - frame.start_station_m();
+        let sample = self.surface_sample(x_m);
         // The irregularity's slope per station, turned into one per arc length.
         let slope = sample.slope * local.tangent_h.dot(&local.tangent);
         let inv_norm = 1.0 / (1.0 + slope * slope).sqrt();
@@ -314,15 +371,37 @@ impl TyreContact {
                 (offset.dot(&local.lateral) + self.wall_half_width_m - sample.value_m) * inv_norm,
             ),
         };
-        (normal, height, frame_velocity, w)
+        (normal, height, frame_velocity, w, x_m)
+    }
+
+    /// The run-out of this tyre, if any.
+    #[inline(always)]
+    fn runout(&self) -> Option<&Runout> {
+        self.excitation.as_ref().and_then(|x| x.runout.as_ref())
+    }
+
+    /// Run-out added to the radius, m, and its rate per unit rolling velocity (1/s per m/s), at
+    /// guideway coordinate `x_m`; (0, 0) for a round tyre.
+    #[inline(always)]
+    fn runout_m(&self, x_m: f64) -> (f64, f64) {
+        match self.runout() {
+            None => (0.0, 0.0),
+            Some(r) => {
+                let (sin, cos) = (x_m / self.radius_m + r.phase_rad).sin_cos();
+                (r.amplitude_m * cos, -r.amplitude_m * sin / self.radius_m)
+            }
+        }
     }
 
     /// Radial deflection only (cheap; for contact checks), m.
     #[inline]
     pub fn deflection_m(&self, time_s: f64, wheel: &MarkerKinematics) -> f64 {
-        let (normal, height_m, _, _) = self.surface_frame(time_s, &wheel.position_m);
+        let (normal, height_m, _, _, x_m) = self.surface_frame(time_s, &wheel.position_m);
         let axle = wheel.rotation * self.axle_body;
         let normal_perp = normal - normal.dot(&axle) * axle;
+        if self.runout().is_some() {
+            return (self.radius_m + self.runout_m(x_m).0) * normal_perp.norm() - height_m;
+        }
         self.radius_m * normal_perp.norm() - height_m
     }
 
@@ -338,13 +417,13 @@ impl TyreContact {
     #[inline(always)]
     fn geometry(&self, time_s: f64, wheel: &MarkerKinematics, spin_rad_per_s: f64) -> Geometry {
         let centre = wheel.position_m;
-        let (normal, height_m, frame_velocity, yaw_rate) = self.surface_frame(time_s, &centre);
+        let (normal, height_m, frame_velocity, yaw_rate, x_m) = self.surface_frame(time_s, &centre);
         let axle = wheel.rotation * self.axle_body;
         let normal_dot_axle = normal.dot(&axle);
         let normal_perp = normal - normal_dot_axle * axle;
         let perp_norm_sq = normal_perp.norm_squared();
         let perp_norm = perp_norm_sq.sqrt();
-        let deflection_m = self.radius_m * perp_norm - height_m;
+        let mut deflection_m = self.radius_m * perp_norm - height_m;
         let arm = -(height_m / perp_norm_sq) * normal_perp;
         let rolling_raw = axle.cross(&normal);
         let rolling = rolling_raw / rolling_raw.norm();
@@ -357,10 +436,17 @@ impl TyreContact {
         } else {
             wheel.angular_velocity_rad_per_s
         };
+        let rolling_velocity_m_per_s = relative_velocity.dot(&rolling);
+        let mut deflection_rate_m_per_s = -relative_velocity.dot(&normal);
+        if self.runout().is_some() {
+            let (runout_m, rate_per_m) = self.runout_m(x_m);
+            deflection_m += runout_m * perp_norm;
+            deflection_rate_m_per_s += rate_per_m * perp_norm * rolling_velocity_m_per_s;
+        }
         let kinematics = ContactKinematics {
             deflection_m,
-            deflection_rate_m_per_s: -relative_velocity.dot(&normal),
-            rolling_velocity_m_per_s: relative_velocity.dot(&rolling),
+            deflection_rate_m_per_s,
+            rolling_velocity_m_per_s,
             axial_velocity_m_per_s: (relative_velocity + omega.cross(&arm)).dot(&axial),
             spin_rad_per_s,
         };

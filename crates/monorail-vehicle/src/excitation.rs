@@ -141,3 +141,70 @@ fn spectrum(family: SpectrumFamily, direction: Direction) -> Result<Arc<dyn Psd>
         }
     })
 }
+
+/// The girder joints of the running surfaces (docs/vehicle.md): joints every `spacing_m` from
+/// `first_m` (guideway coordinate, m) on; girders 0, 2, 4, … (the first one starting at
+/// `first_m`) sit `step_m` higher than the track before the first joint and girders 1, 3, …, so
+/// every joint is a step of `step_m`, up or down, smoothed by a raised cosine over `ramp_m`
+/// centred on the joint. Both running surfaces carry it; it is added to their irregularity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct GirderJoints {
+    first_m: f64,
+    spacing_m: f64,
+    step_m: f64,
+    ramp_m: f64,
+}
+
+impl GirderJoints {
+    /// The joints of `irregularity` for a run whose leading wheel starts at moving-frame
+    /// position `x_front_m`: the first joint at the end of the irregularities' fade-in, so
+    /// every wheel starts on the level track before it. `None` when the step is zero (off).
+    pub(crate) fn new(irregularity: &IrregularityParams, x_front_m: f64) -> Option<GirderJoints> {
+        (irregularity.joint_step_m > 0.0).then_some(GirderJoints {
+            first_m: x_front_m + 1.0 + FADE_IN_M,
+            spacing_m: irregularity.joint_spacing_m,
+            step_m: irregularity.joint_step_m,
+            ramp_m: irregularity.joint_ramp_m,
+        })
+    }
+
+    /// Level of girder `n` (girder −1 and before: the track before the first joint), m.
+    #[inline]
+    fn level_m(&self, n: f64) -> f64 {
+        if n >= 0.0 && n % 2.0 == 0.0 { self.step_m } else { 0.0 }
+    }
+
+    /// Height (m) and slope of the joint profile at guideway coordinate `x_m`; O(1).
+    #[inline]
+    pub(crate) fn sample(&self, x_m: f64) -> (f64, f64) {
+        // The nearest joint m (between girders m − 1 and m) and the distance from it.
+        let m = ((x_m - self.first_m) / self.spacing_m).round();
+        let d = x_m - (self.first_m + m * self.spacing_m);
+        let half = 0.5 * self.ramp_m;
+        if d <= -half {
+            return (self.level_m(m - 1.0), 0.0);
+        }
+        if d >= half {
+            return (self.level_m(m), 0.0);
+        }
+        let before = self.level_m(m - 1.0);
+        let rise = self.level_m(m) - before;
+        let phase = std::f64::consts::PI * (d + half) / self.ramp_m;
+        let value = before + 0.5 * rise * (1.0 - phase.cos());
+        let slope = 0.5 * rise * std::f64::consts::PI / self.ramp_m * phase.sin();
+        (value, slope)
+    }
+}
+
+/// Phase φ of the run-out of tyre number `index` (rad, in [0, 2π)): a SplitMix64 hash of the
+/// irregularity seed and the index, so phases are fixed for a seed and differ between tyres.
+pub(crate) fn runout_phase_rad(seed: u64, index: usize) -> f64 {
+    let mut z = seed
+        .wrapping_add(0x5275_6e4f_7574_0000)
+        .wrapping_add((index as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15));
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^= z >> 31;
+    // The top 53 bits as a fraction in [0, 1).
+    std::f64::consts::TAU * ((z >> 11) as f64 / (1_u64 << 53) as f64)
+}

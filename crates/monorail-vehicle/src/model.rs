@@ -38,10 +38,10 @@ use monorail_track::Guideway;
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
 use crate::catalogue::BogiePosition;
-use crate::contact::{ContactState, ContactSurface, TyreContact, TyreContactSpec};
+use crate::contact::{ContactState, ContactSurface, Runout, TyreContact, TyreContactSpec};
 use crate::drive::{DriveController, DriveLink};
 use crate::error::VehicleError;
-use crate::excitation::build_guideway;
+use crate::excitation::{GirderJoints, build_guideway, runout_phase_rad};
 use crate::frame::{FrameInertia, FrameMotion, LocalTrack, VehicleElement};
 use crate::params::{
     BodyParams, BushingParams, CorneringStiffnessChoice, LateralLawChoice, TyreParams,
@@ -872,6 +872,7 @@ impl VehicleModel {
             let states = builder.add_extra_states(&[feed_forward, 0.0]);
             (states.index(0), states.index(1))
         });
+        let joints = GirderJoints::new(&description.irregularity, leading_wheel_x_m(description));
         let mut tyres = Vec::with_capacity(pending.len());
         let mut bogie_tyres: [Vec<usize>; 2] = [Vec::new(), Vec::new()];
         for (k, tyre) in pending.into_iter().enumerate() {
@@ -907,6 +908,14 @@ impl VehicleModel {
                 } else {
                     0.0
                 },
+                runout: {
+                    let amplitude_m = tyre_params_of(vehicle, &info).runout_m;
+                    (amplitude_m > 0.0).then(|| Runout {
+                        amplitude_m,
+                        phase_rad: runout_phase_rad(description.irregularity.seed, k),
+                    })
+                },
+                joints,
             };
             info.element = builder
                 .add_user_element(&info.name, VehicleElement::Tyre(TyreContact::new(spec)))?;

@@ -233,6 +233,12 @@ pub struct TyreParams {
     /// route (docs/method.md §1.7); straight-track runs keep the paper's model without it.
     #[serde(default)]
     pub rolling_resistance: f64,
+    /// Radial run-out e of the tyre (non-uniformity), m: its effective radius is
+    /// R + e·cos(θ + φ), θ the rolling angle (distance rolled / R), so the radial deflection
+    /// varies once per revolution, at V/(2πR). The phase φ of each tyre is fixed by the
+    /// irregularity seed (docs/vehicle.md). Default 0: a perfectly round tyre.
+    #[serde(default)]
+    pub runout_m: f64,
     /// Radial preload against the side wall at the nominal (centred) pose, N. Required for guide
     /// and stable wheels (their mounting is set so that this preload results); not allowed for
     /// driving wheels, whose load is the vehicle's weight.
@@ -578,6 +584,28 @@ pub struct IrregularityParams {
     pub wavelength_max_m: f64,
     /// Grid spacing of the sampled profiles, m.
     pub sample_spacing_m: f64,
+    /// Length of one girder of the beam, m: the running surfaces have a joint every this
+    /// distance (only used when `joint_step_m` > 0; default 25 m).
+    #[serde(default = "default_joint_spacing_m")]
+    pub joint_spacing_m: f64,
+    /// Vertical step of the running surfaces at every girder joint, m: alternate girders sit
+    /// this much higher, so each joint is a step up or down of this height (default 0: no
+    /// joint steps).
+    #[serde(default)]
+    pub joint_step_m: f64,
+    /// Length of the raised-cosine ramp that smooths each joint step, m (default 0.25 m, about
+    /// a running tyre's contact length; it must span a few integration steps at the running
+    /// speed).
+    #[serde(default = "default_joint_ramp_m")]
+    pub joint_ramp_m: f64,
+}
+
+fn default_joint_spacing_m() -> f64 {
+    25.0
+}
+
+fn default_joint_ramp_m() -> f64 {
+    0.25
 }
 
 /// Integration method of a run.
@@ -1023,6 +1051,16 @@ impl IrregularityParams {
                 "must be at most a quarter of wavelength_min_m (4 samples per shortest wave)",
             ));
         }
+        positive("irregularity.joint_spacing_m", self.joint_spacing_m)?;
+        non_negative("irregularity.joint_step_m", self.joint_step_m)?;
+        positive("irregularity.joint_ramp_m", self.joint_ramp_m)?;
+        if self.joint_ramp_m >= self.joint_spacing_m {
+            return Err(invalid(
+                "irregularity.joint_ramp_m",
+                self.joint_ramp_m,
+                "must be shorter than joint_spacing_m",
+            ));
+        }
         Ok(())
     }
 }
@@ -1147,6 +1185,14 @@ fn validate_tyre(prefix: &str, tyre: &TyreParams) -> Result<(), VehicleError> {
         positive(&format!("{prefix}.{name}"), value)?;
     }
     non_negative(&format!("{prefix}.cr_n_s_per_m"), tyre.cr_n_s_per_m)?;
+    non_negative(&format!("{prefix}.runout_m"), tyre.runout_m)?;
+    if tyre.runout_m >= tyre.max_deflection_m {
+        return Err(invalid(
+            &format!("{prefix}.runout_m"),
+            tyre.runout_m,
+            "must be smaller than max_deflection_m",
+        ));
+    }
     if !(tyre.rolling_resistance.is_finite() && (0.0..0.1).contains(&tyre.rolling_resistance)) {
         return Err(invalid(
             &format!("{prefix}.rolling_resistance"),
