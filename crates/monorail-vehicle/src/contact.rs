@@ -441,7 +441,10 @@ impl TyreContact {
         if self.runout().is_some() {
             let (runout_m, rate_per_m) = self.runout_m(x_m);
             deflection_m += runout_m * perp_norm;
-            deflection_rate_m_per_s += rate_per_m * perp_norm * rolling_velocity_m_per_s;
+            // The guideway coordinate advances at the rolling speed whichever way the axle
+            // points (a right-wall wheel's rolling direction is −x): ẋ = |v_roll|, slip
+            // neglected, the vehicle running forwards.
+            deflection_rate_m_per_s += rate_per_m * perp_norm * rolling_velocity_m_per_s.abs();
         }
         let kinematics = ContactKinematics {
             deflection_m,
