@@ -264,11 +264,11 @@ fn excitation_fields_are_validated_by_name() {
 }
 
 /// The figures quoted in docs/vehicle.md: W_z of the default car (default track, 60 km/h) with
-/// 0.5 mm run-out on every driving tyre and with 1 mm joint steps every 25 m. A measurement,
-/// not a check: `cargo test -p monorail-vehicle --test excitations -- --ignored --nocapture`.
+/// 0.5 mm run-out on every driving tyre and with 1 mm joint steps every 25 m (printed with
+/// `-- --nocapture`). Each excitation adds vertical input, so each raises W_z, and the two
+/// together raise it at least as much as either alone.
 #[test]
-#[ignore]
-fn measured_vertical_ride_with_the_excitations() {
+fn each_excitation_raises_the_vertical_ride_index() {
     let config = MetricsConfig::project_default();
     let w = |d: &VehicleDescription| {
         performance_report(&run_case(d).expect("run"), &config).expect("metrics").vertical_sperling
@@ -282,11 +282,11 @@ fn measured_vertical_ride_with_the_excitations() {
     joints.irregularity.joint_spacing_m = 25.0;
     let mut both = runout.clone();
     both.irregularity = joints.irregularity.clone();
+    let (w_base, w_runout, w_joints, w_both) = (w(&base), w(&runout), w(&joints), w(&both));
     println!(
-        "W_z default {:.3}, run-out 0.5 mm {:.3}, joints 1 mm / 25 m {:.3}, both {:.3}",
-        w(&base),
-        w(&runout),
-        w(&joints),
-        w(&both)
+        "W_z default {w_base:.3}, run-out 0.5 mm {w_runout:.3}, joints 1 mm / 25 m \
+         {w_joints:.3}, both {w_both:.3}"
     );
+    assert!(w_runout > w_base && w_joints > w_base, "{w_base} {w_runout} {w_joints}");
+    assert!(w_both >= w_runout.max(w_joints), "{w_both} vs {w_runout}, {w_joints}");
 }
