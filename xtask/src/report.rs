@@ -586,15 +586,13 @@ fn constraint_table(page: &mut Page, result: &Value) {
             fmt_num(ob),
             1e2 * change
         ));
-    }
-    if let Some(change) = holdout["ob_relative_change"].as_f64()
-        && change.abs() > 0.05
-    {
-        page.warnings.push(format!(
-            "The hold-out ob differs from the search's by {:+.1} %: the optimum is tuned to the \
-             search's track draw.",
-            1e2 * change
-        ));
+        if change.abs() > 0.05 {
+            page.warnings.push(format!(
+                "The hold-out ob differs from the search's by {:+.1} %: the optimum is tuned to \
+                 the search's track draw.",
+                1e2 * change
+            ));
+        }
     }
 }
 

@@ -537,7 +537,9 @@ fn merge(base: OptimiseConfig, file: OptimiseFile, base_dir: &Path) -> OptimiseC
                     list.into_iter()
                         .map(|mut sc| {
                             if let Some(r) = &sc.route
-                                && monorail_vehicle::Scenario::builtin(r).is_none()
+                                && !monorail_vehicle::BUILTIN_SCENARIOS
+                                    .iter()
+                                    .any(|(name, _)| name == r)
                             {
                                 sc.route = Some(resolve(PathBuf::from(r)).display().to_string());
                             }

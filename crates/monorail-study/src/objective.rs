@@ -467,9 +467,13 @@ pub fn simulate_report(
     description: &VehicleDescription,
     metrics: &MetricsConfig,
 ) -> Result<PerformanceReport, StudyError> {
-    let output = run_case(description)?;
+    report_of(&run_case(description)?, metrics)
+}
+
+/// Every metric of one run's `output` (a fresh metrics workspace per call).
+fn report_of(output: &RunOutput, metrics: &MetricsConfig) -> Result<PerformanceReport, StudyError> {
     let mut workspace = MetricsWorkspace::new(metrics)?;
-    Ok(evaluate_run_output(&output, &mut workspace)?)
+    Ok(evaluate_run_output(output, &mut workspace)?)
 }
 
 /// The largest static radial deflection of each wheel kind at the static equilibrium, m: what
@@ -673,11 +677,7 @@ impl VehicleObjective {
             (0..self.scenarios.len()).flat_map(|s| seeds.iter().map(move |&k| (s, k))).collect();
         let reports = jobs
             .par_iter()
-            .map(|&(s, seed)| {
-                let output = self.run_scenario(s, &zeros, seed)?;
-                let mut workspace = MetricsWorkspace::new(&self.metrics)?;
-                Ok(evaluate_run_output(&output, &mut workspace)?)
-            })
+            .map(|&(s, seed)| report_of(&self.run_scenario(s, &zeros, seed)?, &self.metrics))
             .collect::<Result<Vec<_>, StudyError>>()?;
         let mut it = reports.into_iter();
         Ok(self.scenarios.iter().map(|_| it.by_ref().take(seeds.len()).collect()).collect())
@@ -748,17 +748,11 @@ impl VehicleObjective {
         x: &[f64],
         track_seed: u64,
     ) -> Result<VehicleDescription, StudyError> {
-        let description = corrected_variables(&self.base, &self.variables, x, track_seed)?;
-        let description = self.scenarios[scenario].apply(&description);
-        match &self.routes[scenario] {
+        let (description, route) = self.scenario_setup(scenario, x, track_seed)?;
+        match route {
             None => Ok(description),
             Some(route) => Ok(route.description(&description)?),
         }
-    }
-
-    /// The route scenario of scenario `scenario` (None: straight track).
-    pub fn route(&self, scenario: usize) -> Option<&RouteScenario> {
-        self.routes[scenario].as_ref()
     }
 
     /// Runs scenario `scenario` at `x` on `track_seed`: straight track, or its route.
@@ -768,13 +762,24 @@ impl VehicleObjective {
         x: &[f64],
         track_seed: u64,
     ) -> Result<RunOutput, StudyError> {
-        let description = self.scenario_description(scenario, x, track_seed)?;
-        match &self.routes[scenario] {
+        let (description, route) = self.scenario_setup(scenario, x, track_seed)?;
+        match route {
             None => Ok(run_case(&description)?),
-            Some(route) => {
-                Ok(route.clone().with_irregularity_seed(track_seed).run(&description)?)
-            }
+            Some(route) => Ok(route.run(&description)?),
         }
+    }
+
+    /// The corrected description with the scenario's straight-track settings, and its route
+    /// (if any) on `track_seed`, which replaces the route file's own irregularity seed.
+    fn scenario_setup(
+        &self,
+        scenario: usize,
+        x: &[f64],
+        track_seed: u64,
+    ) -> Result<(VehicleDescription, Option<RouteScenario>), StudyError> {
+        let description = corrected_variables(&self.base, &self.variables, x, track_seed)?;
+        let route = self.routes[scenario].clone().map(|r| r.with_irregularity_seed(track_seed));
+        Ok((self.scenarios[scenario].apply(&description), route))
     }
 
     /// The reports of the first scenario at `x`, one per track seed (sequentially: the

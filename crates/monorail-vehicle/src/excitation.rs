@@ -16,6 +16,9 @@
 
 use std::sync::Arc;
 
+use rand_xoshiro::SplitMix64;
+use rand_xoshiro::rand_core::{Rng, SeedableRng};
+
 use monorail_track::{
     Direction, FraClass, GermanLevel, Guideway, GuidewayConfig, PowerLawPsd, Psd, Rail, RailConfig,
     RailwayPsd, SynthesisMethod, TrackGeometry, WavelengthBand,
@@ -196,15 +199,14 @@ impl GirderJoints {
     }
 }
 
-/// Phase φ of the run-out of tyre number `index` (rad, in [0, 2π)): a SplitMix64 hash of the
-/// irregularity seed and the index, so phases are fixed for a seed and differ between tyres.
+/// Phase φ of the run-out of tyre number `index` (rad, in [0, 2π)): the first output of a
+/// SplitMix64 stream at a state made of the irregularity seed and the index (one golden-ratio
+/// increment per tyre), so phases are fixed for a seed and differ between tyres.
 pub(crate) fn runout_phase_rad(seed: u64, index: usize) -> f64 {
-    let mut z = seed
+    let state = seed
         .wrapping_add(0x5275_6e4f_7574_0000)
-        .wrapping_add((index as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15));
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^= z >> 31;
+        .wrapping_add((index as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
+    let z = SplitMix64::from_seed(state.to_le_bytes()).next_u64();
     // The top 53 bits as a fraction in [0, 1).
     std::f64::consts::TAU * ((z >> 11) as f64 / (1_u64 << 53) as f64)
 }

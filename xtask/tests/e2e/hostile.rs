@@ -873,20 +873,18 @@ fn a_locked_output_directory_is_refused() {
     drop(lock);
 }
 
-/// splitmix64 (Steele, Lea & Flood 2014): a reproducible stream for the mutations.
-struct SplitMix(u64);
+/// splitmix64 (Steele, Lea & Flood 2014, rand_xoshiro's): a reproducible stream for the
+/// mutations.
+struct SplitMix(rand_xoshiro::SplitMix64);
 
 impl SplitMix {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
+    fn new(seed: u64) -> Self {
+        use rand_xoshiro::rand_core::SeedableRng;
+        SplitMix(rand_xoshiro::SplitMix64::from_seed(seed.to_le_bytes()))
     }
 
     fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
+        (rand_xoshiro::rand_core::Rng::next_u64(&mut self.0) % n as u64) as usize
     }
 }
 
@@ -961,7 +959,7 @@ fn mutate(text: &str, rng: &mut SplitMix) -> String {
 #[test]
 fn mutated_vehicle_files_never_panic_or_hang() {
     let dir = corpus_dir("hostile-mutate-vehicle");
-    let mut rng = SplitMix(0x5eed_0001);
+    let mut rng = SplitMix::new(0x5eed_0001);
     let mut codes = [0usize; 3];
     for trial in 0..48 {
         let mut text = VEHICLE.to_owned();
@@ -1037,7 +1035,7 @@ driving = 0.05
 #[test]
 fn mutated_configs_never_panic_or_hang() {
     let dir = corpus_dir("hostile-mutate-config");
-    let mut rng = SplitMix(0x5eed_0002);
+    let mut rng = SplitMix::new(0x5eed_0002);
     let mut by_limit = 0;
     for trial in 0..60 {
         let mut text = CONFIG.to_owned();
