@@ -780,6 +780,30 @@ impl Visiting {
     }
 }
 
+/// Whether a uniform draw `u` ∈ [0, 1) accepts an uphill move of probability
+/// `base`^(1/(1−q_a)) (`base` ∈ (0, 1]). When 1 − q_a is a whole number n ≤ 64 (scipy's q_a = −5
+/// gives 6) the test is the equivalent uⁿ ≤ `base`, by repeated squaring: a few
+/// multiplications instead of a logarithm and an exponential, and exact to rounding. Otherwise
+/// u ≤ exp(ln(`base`)/(1 − q_a)) with the fast ln and exp.
+#[inline]
+pub(crate) fn accept_uphill(u: f64, base: f64, q_a: f64, math: &FastMath) -> bool {
+    let power = 1.0 - q_a;
+    if power == power.trunc() && (1.0..=64.0).contains(&power) {
+        let mut n = power as u32;
+        let (mut result, mut square) = (1.0, u);
+        while n > 0 {
+            if n & 1 == 1 {
+                result *= square;
+            }
+            square *= square;
+            n >>= 1;
+        }
+        result <= base
+    } else {
+        u <= math.exp(math.ln(base) / power)
+    }
+}
+
 /// scipy's tail limit: a visit beyond ±[`TAIL_LIMIT`] becomes a uniform fraction of it; NaN
 /// (0·∞) becomes 0.
 #[inline]
@@ -1098,6 +1122,8 @@ fn chain_batch<P, O>(
     evaluate(problem, state, work);
     let q_a = state.config.acceptance_parameter;
     let acceptance_temperature = t / (schedule_index(&state.config, state.restart_iteration) + 1.0);
+    // (1 − q_a)/T_a once per batch: a multiplication per trial instead of a division.
+    let acceptance_factor = (1.0 - q_a) / acceptance_temperature;
     for row_idx in 0..n {
         let Some(value) = take_valid(state, work, row_idx, observer) else {
             continue;
@@ -1105,11 +1131,9 @@ fn chain_batch<P, O>(
         // Downhill is accepted; uphill with probability base^(1/(1−q_a)), zero when base ≤ 0
         // (then no uniform is drawn). The draws' fast ln and exp suffice for a probability.
         let accept = value < state.current_value || {
-            let base = 1.0 - (1.0 - q_a) * (value - state.current_value) / acceptance_temperature;
-            base >= f64::MIN_POSITIVE && {
-                let math = &work.visiting.math;
-                uniform01(&mut state.rng) <= math.exp(math.ln(base) / (1.0 - q_a))
-            }
+            let base = 1.0 - acceptance_factor * (value - state.current_value);
+            base >= f64::MIN_POSITIVE
+                && accept_uphill(uniform01(&mut state.rng), base, q_a, &work.visiting.math)
         };
         if accept {
             let row = &work.candidates[row_idx * dim..(row_idx + 1) * dim];

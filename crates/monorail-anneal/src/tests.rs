@@ -7,7 +7,7 @@ use rand_xoshiro::{Xoshiro256PlusPlus, rand_core::SeedableRng};
 use crate::{
     AnnealError, Bounds, FinalTemperature, InitialTemperature, MssaConfig, Preset, StepConfig,
     StepDistribution, TestFunction,
-    efficient::{FastMath, Visiting, fold, ln_gamma, temperature},
+    efficient::{FastMath, Visiting, accept_uphill, fold, ln_gamma, temperature},
     rng::{chain_stream, index, standard_cauchy, standard_normal, uniform01},
 };
 
@@ -359,4 +359,37 @@ fn fold_agrees_with_reflection_and_stays_inside() {
         }
     }
     assert_eq!(fold(&bounds, 0, f64::INFINITY), 1.0);
+}
+
+/// The uphill test uⁿ ≤ base (n = 1 − q_a whole) decides like u ≤ base^(1/n) in exact
+/// arithmetic: against libm's `powf` it may disagree only where u and base^(1/n) agree to
+/// rounding (10⁻¹² relative covers the few ulps of uⁿ and of `powf`); a non-whole 1 − q_a takes
+/// the logarithm and exponential path, within the fast functions' 10⁻¹¹.
+#[test]
+fn uphill_acceptance_matches_the_generalised_metropolis_probability() {
+    let math = FastMath::new();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(11);
+    for q_a in [-5.0, -1.0, 0.0, -63.0, -2.5, 0.5] {
+        let exponent = 1.0 / (1.0 - q_a);
+        let (mut accepted, mut n) = (0_u32, 0_u32);
+        for _ in 0..20_000 {
+            let u = uniform01(&mut rng);
+            let base = uniform01(&mut rng).max(f64::MIN_POSITIVE);
+            let threshold = base.powf(exponent);
+            let decided = accept_uphill(u, base, q_a, &math);
+            if (u - threshold).abs() > 1e-11 * threshold {
+                assert_eq!(decided, u <= threshold, "q_a {q_a}, u {u}, base {base}");
+            }
+            accepted += u32::from(decided);
+            n += 1;
+        }
+        // The acceptance rate is E[base^(1/n)] = 1/(1 + 1/n) for base uniform on (0, 1);
+        // 20 000 draws: standard error below 0.004.
+        let rate = f64::from(accepted) / f64::from(n);
+        let expected = 1.0 / (1.0 + exponent);
+        assert!((rate - expected).abs() < 0.015, "q_a {q_a}: rate {rate}, expected {expected}");
+    }
+    // u = 0 always accepts; base = 1 accepts every u < 1.
+    assert!(accept_uphill(0.0, f64::MIN_POSITIVE, -5.0, &math));
+    assert!(accept_uphill(0.999_999, 1.0, -5.0, &math));
 }
