@@ -35,11 +35,17 @@ PAPER_14 = [
 ]
 
 
+class BudgetExhausted(Exception):
+    """Raised instead of an evaluation past the budget, so every method gets the same count."""
+
+
 class Objective:
     """One `xtask evaluate --stream` process; each call is one vehicle evaluation."""
 
-    def __init__(self, xtask, names, config=None):
+    def __init__(self, xtask, names, budget, config=None, threads=None):
         cmd = [xtask, "evaluate", "--stream"] + (["--config", config] if config else [])
+        cmd += ["--threads", str(threads)] if threads else []
+        self.budget = budget
         self.proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                      text=True, bufsize=1)
         self.names = names
@@ -48,6 +54,8 @@ class Objective:
         self.curve = []  # (evaluations, best so far)
 
     def __call__(self, x):
+        if self.n_evaluations >= self.budget:
+            raise BudgetExhausted
         line = json.dumps({n: float(v) for n, v in zip(self.names, x)})
         self.proc.stdin.write(line + "\n")
         self.proc.stdin.flush()
@@ -87,6 +95,8 @@ def main():
     parser.add_argument("--result", default=None, help="result.json of an optimise run")
     parser.add_argument("--budget", type=int, default=3224)
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    parser.add_argument("--threads", type=int, default=None,
+                        help="worker threads of each evaluate process (results do not depend on it)")
     parser.add_argument("--methods", nargs="+", default=["dual_annealing", "cma"],
                         choices=["dual_annealing", "cma"])
     args = parser.parse_args()
@@ -100,10 +110,12 @@ def main():
     runners = {"dual_annealing": run_dual_annealing, "cma": run_cma}
     for method, runner in [(m, runners[m]) for m in args.methods]:
         for seed in args.seeds:
-            f = Objective(args.xtask, names, args.config)
+            f = Objective(args.xtask, names, args.budget, args.config, args.threads)
             t0 = time.perf_counter()
             try:
                 runner(f, lower, upper, seed, args.budget)
+            except BudgetExhausted:
+                pass
             finally:
                 f.close()
             runs.append({"method": method, "seed": seed, "best_ob": f.best,

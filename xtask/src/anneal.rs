@@ -1,12 +1,14 @@
-//! `cargo xtask anneal`: minimise a built-in test function with MSSA, single-chain SA or the GA
-//! and print one JSON object (`best_value`, `best_x`, `evaluations`, `wall_s`, …) on stdout.
+//! `cargo xtask anneal`: minimise a built-in test function with the efficient optimiser (the
+//! default of `optimise`), MSSA, single-chain SA or the GA and print one JSON object
+//! (`best_value`, `best_x`, `evaluations`, `wall_s`, …) on stdout; `--trace FILE` also writes
+//! the best-so-far curve (`evaluations,best_value`, one row per improvement) as CSV.
 //!
 //! Functions (`monorail_anneal::TestFunction`): `eq50` (the paper's Eq. 50, D = 34 on
 //! [−5, 5]³⁴, minimum −849.098), `rastrigin`, `ackley`, `rosenbrock`, `schwefel` on their
 //! standard boxes. `--starts` is the number of chains for `mssa` and the population size for
 //! `ga`; `sa` is MSSA with one chain. All numerics live in `monorail_anneal`.
 
-use std::{num::NonZeroUsize, time::Instant};
+use std::{fmt::Write as _, num::NonZeroUsize, path::PathBuf, time::Instant};
 
 use anyhow::Context;
 use monorail_anneal as anneal;
@@ -17,6 +19,9 @@ use crate::output::input_error;
 /// Optimiser on the command line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub(crate) enum AlgorithmArg {
+    /// Generalised simulated annealing with restarts and a local search (`optimise`'s
+    /// default), scipy's `dual_annealing` schedule; `--budget` stops it.
+    Efficient,
     /// Multi-start parallel simulated annealing (n chains in lockstep).
     Mssa,
     /// Simulated annealing with a single chain.
@@ -63,6 +68,19 @@ pub(crate) struct AnnealArgs {
     /// less than handing a batch to a thread pool].
     #[arg(long, value_parser = crate::limits::parse_threads, allow_hyphen_values = true)]
     threads: Option<NonZeroUsize>,
+    /// Write the best-so-far curve here (CSV `evaluations,best_value`).
+    #[arg(long, value_name = "FILE")]
+    trace: Option<PathBuf>,
+}
+
+/// Records every new overall best: (evaluations spent, value).
+#[derive(Default)]
+struct Trace(Vec<(u64, f64)>);
+
+impl<E> anneal::Observer<E> for Trace {
+    fn on_new_best(&mut self, event: anneal::NewBest<'_>) {
+        self.0.push((event.n_evaluations, event.value));
+    }
 }
 
 /// The printed result.
@@ -96,6 +114,8 @@ fn check_size(args: &AnnealArgs, dim: usize) -> anyhow::Result<()> {
         None => match args.algorithm {
             // GaConfig::standard: 1000 generations.
             AlgorithmArg::Ga => 1e3 * starts,
+            // EfficientConfig::default_preset: 1000 chains of D + 1, the local searches besides.
+            AlgorithmArg::Efficient => 1e3 * (dim as f64 + 1.0) * 2.0,
             _ => {
                 let preset = match args.preset {
                     PresetArg::Paper => anneal::Preset::Paper,
@@ -139,6 +159,7 @@ pub(crate) fn run(args: AnnealArgs) -> anyhow::Result<()> {
         None => anneal::Parallelism::Sequential,
     };
     let start = Instant::now();
+    let mut trace = Trace::default();
     let (best_value, best_x, stats, stop_reason, initial_temperature, preset) = match args.algorithm
     {
         AlgorithmArg::Mssa | AlgorithmArg::Sa => {
@@ -161,8 +182,7 @@ pub(crate) fn run(args: AnnealArgs) -> anyhow::Result<()> {
             }
             config.parallelism = parallelism;
             config.validate(dim).map_err(|err| input_error(err.to_string()))?;
-            let report = anneal::minimise(&problem, &config, &mut anneal::NoopObserver)
-                .context("running MSSA")?;
+            let report = anneal::minimise(&problem, &config, &mut trace).context("running MSSA")?;
             let name = match args.preset {
                 PresetArg::Paper => "paper",
                 PresetArg::Default => "default",
@@ -187,8 +207,24 @@ pub(crate) fn run(args: AnnealArgs) -> anyhow::Result<()> {
             }
             config.parallelism = parallelism;
             config.validate().map_err(|err| input_error(err.to_string()))?;
-            let report = anneal::minimise_ga(&problem, &config, &mut anneal::NoopObserver)
-                .context("running the GA")?;
+            let report =
+                anneal::minimise_ga(&problem, &config, &mut trace).context("running the GA")?;
+            (report.best_value, report.best_x, report.stats, report.stop_reason, None, None)
+        }
+        AlgorithmArg::Efficient => {
+            if args.starts.is_some() {
+                return Err(input_error("--algorithm efficient runs one chain; drop --starts"));
+            }
+            let mut config = anneal::EfficientConfig::default_preset(dim, args.seed);
+            if let Some(budget) = args.budget {
+                // The budget alone stops the run: restarts go on until it is spent.
+                config.max_iterations = None;
+                config.max_evaluations = Some(budget);
+            }
+            config.parallelism = parallelism;
+            config.validate().map_err(|err| input_error(err.to_string()))?;
+            let report = anneal::minimise_efficient(&problem, &config, &mut trace)
+                .context("running the efficient optimiser")?;
             (report.best_value, report.best_x, report.stats, report.stop_reason, None, None)
         }
     };
@@ -201,6 +237,7 @@ pub(crate) fn run(args: AnnealArgs) -> anyhow::Result<()> {
             AlgorithmArg::Mssa => "mssa",
             AlgorithmArg::Sa => "sa",
             AlgorithmArg::Ga => "ga",
+            AlgorithmArg::Efficient => "efficient",
         },
         preset,
         seed: args.seed,
@@ -214,6 +251,13 @@ pub(crate) fn run(args: AnnealArgs) -> anyhow::Result<()> {
         initial_temperature,
         wall_s,
     };
+    if let Some(path) = &args.trace {
+        let mut csv = String::from("evaluations,best_value\n");
+        for (evaluations, value) in &trace.0 {
+            let _ = writeln!(csv, "{evaluations},{value:e}");
+        }
+        crate::output::write_atomic(path, csv.as_bytes())?;
+    }
     println!("{}", serde_json::to_string_pretty(&output).context("serialising the result")?);
     Ok(())
 }

@@ -17,9 +17,52 @@ fn anneal_json(args: &[&str]) -> serde_json::Value {
         .unwrap_or_else(|err| panic!("stdout is not JSON: {err}\n{stdout}"))
 }
 
+/// `--trace` writes the best-so-far curve: evaluation counts rising within the budget, values
+/// strictly falling, the last one the printed best.
+#[test]
+fn anneal_trace_is_the_best_so_far_curve() {
+    let dir = scratch("anneal_trace");
+    let trace = dir.join("trace.csv");
+    let trace_arg = trace.to_str().expect("utf-8 path");
+    let args = [
+        "anneal",
+        "--function",
+        "ackley",
+        "--dim",
+        "5",
+        "--algorithm",
+        "efficient",
+        "--budget",
+        "5000",
+        "--seed",
+        "1",
+        "--trace",
+        trace_arg,
+    ];
+    let stdout = expect_success(&xtask(&dir, &args), "anneal --trace");
+    let out: serde_json::Value = serde_json::from_str(&stdout).expect("JSON on stdout");
+    let text = std::fs::read_to_string(&trace).expect("trace written");
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("evaluations,best_value"));
+    let rows: Vec<(u64, f64)> = lines
+        .map(|line| {
+            let (n, v) = line.split_once(',').expect("two columns");
+            (n.parse().expect("count"), v.parse().expect("value"))
+        })
+        .collect();
+    assert!(rows.len() > 3, "{text}");
+    for pair in rows.windows(2) {
+        assert!(pair[1].0 >= pair[0].0 && pair[1].1 < pair[0].1, "{pair:?}");
+    }
+    let (last_n, last_value) = rows[rows.len() - 1];
+    assert!(last_n <= 5000);
+    assert_eq!(Some(last_value), out["best_value"].as_f64());
+    assert_eq!(out["algorithm"], "efficient");
+}
+
 #[test]
 fn anneal_reports_the_function_at_its_best_point_within_budget() {
-    for algorithm in ["mssa", "ga"] {
+    for algorithm in ["efficient", "mssa", "ga"] {
         let args = [
             "anneal",
             "--function",
