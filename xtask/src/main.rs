@@ -13,6 +13,7 @@ mod anneal;
 mod calibrate;
 mod compare;
 mod evaluate;
+mod export;
 mod interrupt;
 mod limits;
 mod modes;
@@ -61,6 +62,8 @@ enum Command {
     Calibrate(calibrate::CalibrateArgs),
     /// The modal table of a vehicle (Hz, damping, dominant DOF) as CSV.
     Modes(modes::ModesArgs),
+    /// The assembled vehicle at equilibrium as neutral JSON, for other multibody codes.
+    Export(export::ExportArgs),
     /// The main job: baseline, Sobol selection, MSSA over the selected parameters (Eq. 37).
     Optimise(optimise::OptimiseArgs),
     /// Rebuild report.html, the one-page summary, from a finished output directory.
@@ -85,6 +88,7 @@ impl Command {
             Command::Track(_) => "track",
             Command::Calibrate(_) => "calibrate",
             Command::Modes(_) => "modes",
+            Command::Export(_) => "export",
             Command::Optimise(_) => "optimise",
             Command::Report(_) => "report",
             Command::Simulate(_) => "simulate",
@@ -105,6 +109,7 @@ fn main() -> ExitCode {
         Command::Track(args) => track::run(args),
         Command::Calibrate(args) => calibrate::run(args),
         Command::Modes(args) => modes::run(args),
+        Command::Export(args) => export::run(args),
         Command::Optimise(args) => optimise::run(args),
         Command::Report(args) => report::run(args),
         Command::Sensitivity(args) => sensitivity::run(args),

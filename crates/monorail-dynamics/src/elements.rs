@@ -570,3 +570,47 @@ impl BuiltinElement {
         }
     }
 }
+
+/// The law of a built-in element as built, for describing a model to other codes
+/// ([`crate::MultibodySystem::element_law`]). An air spring is a [`BushingParams`] with zero
+/// rotational damping and no preload moment; a traction rod is a [`SpringDamperParams`] with
+/// its free length resolved and no preload.
+#[derive(Debug, Clone, PartialEq)]
+#[allow(clippy::large_enum_variant)] // built once per element for a description, never stored
+pub enum ElementLaw {
+    /// A 6-axis bushing or an air spring (module docs: deflection in marker-i axes, rotation
+    /// `θ = 2·vec(qᵢ⁻¹ qⱼ)`, load on `j` at the point of marker `j`).
+    Bushing(BushingParams),
+    /// A point-to-point spring–damper or traction rod along the current line of the markers.
+    PointToPoint(SpringDamperParams),
+    /// A one-sided bump stop (its axis normalised).
+    BumpStop(BumpStopParams),
+}
+
+impl BuiltinElement {
+    /// The element's law (see [`ElementLaw`]).
+    pub(crate) fn law(&self) -> ElementLaw {
+        match &self.kind {
+            BuiltinKind::Bushing(e) => ElementLaw::Bushing(BushingParams {
+                stiffness_n_per_m: e.stiffness.clone(),
+                damping_n_s_per_m: e.damping.into(),
+                rotational_stiffness_nm_per_rad: e.rotational_stiffness.clone(),
+                rotational_damping_nm_s_per_rad: e.rotational_damping.into(),
+                preload_force_n: e.preload_force,
+                preload_moment_nm: e.preload_moment,
+            }),
+            BuiltinKind::PointToPoint(e) => ElementLaw::PointToPoint(SpringDamperParams {
+                free_length_m: e.free_length_m,
+                stiffness_n_per_m: e.stiffness.clone(),
+                damping_n_s_per_m: e.damping,
+                preload_n: e.preload_n,
+            }),
+            BuiltinKind::BumpStop(e) => ElementLaw::BumpStop(BumpStopParams {
+                axis: e.axis,
+                gap_m: e.gap_m,
+                stiffness_n_per_m: e.stiffness.clone(),
+                damping_n_s_per_m: e.damping,
+            }),
+        }
+    }
+}

@@ -110,6 +110,7 @@
 //! ```
 
 mod body;
+mod describe;
 mod element;
 mod elements;
 mod equilibrium;
@@ -128,9 +129,11 @@ pub use crate::{
         BodyId, BodyParams, BodyState, ExtraStates, MarkerId, MarkerKinematics, MarkerParams,
         STATES_PER_BODY,
     },
+    describe::MarkerDescription,
     element::{ElementInput, ElementStiffness, NoUserElement, UserElement, Wrench},
     elements::{
-        AirSpringParams, BumpStopParams, BushingParams, SpringDamperParams, TractionRodParams,
+        AirSpringParams, BumpStopParams, BushingParams, ElementLaw, SpringDamperParams,
+        TractionRodParams,
     },
     equilibrium::{EquilibriumConfig, EquilibriumReport},
     error::DynamicsError,

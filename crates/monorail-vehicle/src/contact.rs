@@ -172,6 +172,9 @@ pub struct TyreContact {
     rolling_resistance: f64,
     /// The optional excitations (`None`: neither; boxed to keep the element small).
     excitation: Option<Box<TyreExcitation>>,
+    /// The linear-tyre option: the contact's linearisation at equilibrium replaces its law
+    /// (`None`: the Fiala contact; see `linear_tyre.rs`).
+    linear: Option<Box<crate::linear_tyre::LinearContact>>,
 }
 
 /// The optional excitations of one tyre contact.
@@ -244,7 +247,18 @@ impl TyreContact {
                 (spec.runout.is_some() || joints.is_some())
                     .then(|| Box::new(TyreExcitation { runout: spec.runout, joints }))
             },
+            linear: None,
         }
+    }
+
+    /// Replaces the contact's law by its linearisation (the linear-tyre option).
+    pub(crate) fn set_linear(&mut self, linear: crate::linear_tyre::LinearContact) {
+        self.linear = Some(Box::new(linear));
+    }
+
+    /// The linearisation that replaces the contact's law, if the linear-tyre option is on.
+    pub fn linear(&self) -> Option<&crate::linear_tyre::LinearContact> {
+        self.linear.as_deref()
     }
 
     /// The surface this wheel presses on.
@@ -519,6 +533,12 @@ impl TyreContact {
     ) -> Wrench {
         let wheel = input.marker_j;
         let spin_rad_per_s = input.extra_states[self.spin_state];
+        if let Some(linear) = &self.linear {
+            let (wrench, spin_rate, sample) = linear.evaluate(wheel, spin_rad_per_s);
+            extra_state_derivatives[self.spin_state] += spin_rate;
+            self.last.set(sample);
+            return wrench;
+        }
         let g = self.geometry(input.time_s, wheel, spin_rad_per_s);
         // On a route, a driving wheel: the motor torque, reacted by the gearbox (drive.rs).
         let motor_torque_n_m = self.motor_torque_n_m(input.extra_states, &g);

@@ -36,6 +36,7 @@ mod equilibrium;
 mod error;
 mod excitation;
 mod frame;
+mod linear_tyre;
 pub mod metrics;
 mod modal;
 mod model;
@@ -58,6 +59,7 @@ pub use self::{
     error::VehicleError,
     excitation::FADE_IN_M,
     frame::{FrameInertia, FrameMotion, FrameState, SpeedPhase, SpeedProfile, VehicleElement},
+    linear_tyre::LinearContact,
     modal::{CarBodyMode, VehicleModal},
     model::{
         BodyInfo, BogieEnd, ComponentInfo, Side, StopInfo, TyreInfo, VehicleModel, VehicleSystem,

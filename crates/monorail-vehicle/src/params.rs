@@ -664,6 +664,11 @@ pub struct RunConfig {
     pub max_car_body_roll_rad: f64,
     /// Divergence limit on the car body's lateral displacement, m.
     pub max_car_body_lateral_m: f64,
+    /// Linear tyres: every Fiala contact replaced by its linearisation at the static
+    /// equilibrium (for cross-checks with other codes; docs/validation.md). Off by default,
+    /// and then not written.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub linear_tyres: bool,
 }
 
 /// A complete vehicle description file: vehicle, irregularity and run options.

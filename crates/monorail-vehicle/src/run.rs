@@ -283,7 +283,8 @@ pub fn run_case(description: &VehicleDescription) -> Result<RunOutput, VehicleEr
 impl VehicleModel {
     /// Solves the static equilibrium and, for the load-proportional cornering stiffness,
     /// rebuilds the tyres with their static loads as nominal loads (which leaves the
-    /// equilibrium unchanged: slips are zero there).
+    /// equilibrium unchanged: slips are zero there); with `run.linear_tyres`, then replaces
+    /// every contact by its linearisation there (`linear_tyre.rs`).
     pub fn settle(&mut self) -> Result<Equilibrium, VehicleError> {
         let equilibrium = self.equilibrium()?;
         if self.description.run.cornering_stiffness
@@ -295,6 +296,9 @@ impl VehicleModel {
             let mut rebuilt = self.with_nominal_loads(&loads)?;
             rebuilt.system.set_reference(&equilibrium.state);
             *self = rebuilt;
+        }
+        if self.description.run.linear_tyres {
+            self.install_linear_tyres(&equilibrium.state)?;
         }
         Ok(equilibrium)
     }

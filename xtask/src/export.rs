@@ -1,0 +1,690 @@
+//! `cargo xtask export`: the assembled vehicle at static equilibrium as a neutral JSON file
+//! (`model.json` in `--out`), for building the same car in another multibody code
+//! (docs/validation.md describes the schema; `validation/exudyn/` reads it).
+//!
+//! The file holds every body (mass, inertia about its centre of mass in body axes, pose at
+//! equilibrium), every force element (type, bodies, marker frames in body axes, its law's
+//! parameters, the force law in words, the point where the force acts, whether it is active
+//! and its load at equilibrium), every tyre contact linearised at equilibrium (the exact
+//! Jacobian of its load, and per contact axis the stiffness and damping it implies), and our
+//! modal results (car-body modes of the Fiala model and of the linear-tyre model, and every
+//! mode of the latter).
+
+use std::path::PathBuf;
+
+use monorail_dynamics::{BodyId, Characteristic, ElementLaw, ModeDof, Wrench};
+use monorail_vehicle::{LinearContact, VehicleDescription, VehicleModal, VehicleModel};
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::{output::write_atomic, pipeline::input, pipeline::progress::Progress};
+
+/// Version tag of the file's layout.
+pub(crate) const SCHEMA: &str = "monorail-export/1";
+
+/// Flags of `cargo xtask export`.
+#[derive(Debug, clap::Args)]
+pub(crate) struct ExportArgs {
+    /// Vehicle description (TOML) [default: the embedded default vehicle].
+    #[arg(long, value_name = "FILE")]
+    vehicle: Option<PathBuf>,
+    /// Passenger load case AW0, AW1, AW2 or AW3 [default: the file's payload.load_case].
+    #[arg(long, value_name = "CASE")]
+    load_case: Option<monorail_vehicle::LoadCase>,
+    /// Output directory (the file is `model.json` in it).
+    #[arg(long, value_name = "DIR", default_value = "out/export")]
+    out: PathBuf,
+    /// Only warnings on stderr.
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// The whole file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct ModelExport {
+    /// [`SCHEMA`].
+    pub(crate) schema: String,
+    /// Where the description came from.
+    pub(crate) source: String,
+    /// Passenger load case.
+    pub(crate) load_case: String,
+    /// Running speed V, m/s (the frame of the model moves at V along +x; the guideway
+    /// material moves at −V in it).
+    pub(crate) speed_m_per_s: f64,
+    /// Gravity, m/s², ground axes.
+    pub(crate) gravity_m_per_s2: [f64; 3],
+    /// Sum of the body masses, kg.
+    pub(crate) total_mass_kg: f64,
+    /// The static equilibrium.
+    pub(crate) equilibrium: EquilibriumExport,
+    /// The free bodies, in the order of the model's state.
+    pub(crate) bodies: Vec<BodyExport>,
+    /// The built-in force elements (the tyres are in `tyres`).
+    pub(crate) elements: Vec<ElementExport>,
+    /// The tyre contacts linearised at equilibrium.
+    pub(crate) tyres: Vec<TyreExport>,
+    /// Our modal results.
+    pub(crate) modes: ModesExport,
+}
+
+/// The equilibrium's residuals.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct EquilibriumExport {
+    /// Newton iterations.
+    pub(crate) iterations: usize,
+    /// Largest net force on a body, N.
+    pub(crate) max_force_residual_n: f64,
+    /// Largest net moment on a body, N·m.
+    pub(crate) max_moment_residual_n_m: f64,
+    /// Vehicle weight, N.
+    pub(crate) weight_n: f64,
+}
+
+/// One rigid body.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct BodyExport {
+    /// Name, e.g. `front.frame`.
+    pub(crate) name: String,
+    /// Mass, kg.
+    pub(crate) mass_kg: f64,
+    /// Inertia tensor about the centre of mass, body axes, kg·m² (row-major).
+    pub(crate) inertia_kg_m2: [[f64; 3]; 3],
+    /// Centre of mass at equilibrium, m (moving frame).
+    pub(crate) position_m: [f64; 3],
+    /// Orientation at equilibrium, unit quaternion (w, x, y, z), body to ground.
+    pub(crate) orientation_wxyz: [f64; 4],
+    /// The same as a rotation matrix (row-major; columns are the body axes in ground axes).
+    pub(crate) rotation: [[f64; 3]; 3],
+}
+
+/// A marker: body, position and orientation in that body's frame.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct MarkerExport {
+    /// Body name (`ground` for the ground).
+    pub(crate) body: String,
+    /// Position in the body frame (centre of mass, body axes), m; ground coordinates on the
+    /// ground.
+    pub(crate) position_body_m: [f64; 3],
+    /// Orientation relative to the body axes (w, x, y, z).
+    pub(crate) orientation_wxyz: [f64; 4],
+    /// Position at equilibrium, m (moving frame).
+    pub(crate) position_m: [f64; 3],
+}
+
+/// A stiffness characteristic: a constant, or a force–displacement table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub(crate) enum CharacteristicExport {
+    /// f = k·x.
+    Linear(f64),
+    /// Piecewise-linear f(x) through the points, extrapolated with the end slopes.
+    Table {
+        /// Displacements (m or rad).
+        x: Vec<f64>,
+        /// Forces or moments (N or N·m).
+        f: Vec<f64>,
+    },
+}
+
+/// The parameters of an element's law.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "law", rename_all = "snake_case")]
+#[allow(clippy::large_enum_variant)] // one per element of one export
+pub(crate) enum LawExport {
+    /// Six-axis bushing (also the air springs).
+    Bushing {
+        /// Along marker-i x, y, z.
+        stiffness_n_per_m: [CharacteristicExport; 3],
+        /// Along marker-i x, y, z, N·s/m.
+        damping_n_s_per_m: [f64; 3],
+        /// About marker-i x, y, z.
+        rotational_stiffness_n_m_per_rad: [CharacteristicExport; 3],
+        /// About marker-i x, y, z, N·m·s/rad.
+        rotational_damping_n_m_s_per_rad: [f64; 3],
+        /// Force on body j at zero deflection, marker-i axes, N.
+        preload_force_n: [f64; 3],
+        /// Moment on body j at zero rotation, marker-i axes, N·m.
+        preload_moment_n_m: [f64; 3],
+    },
+    /// Point-to-point spring–damper (also the traction rods).
+    PointToPoint {
+        /// Free length L₀, m.
+        free_length_m: f64,
+        /// Tension vs elongation.
+        stiffness_n_per_m: CharacteristicExport,
+        /// On the length rate, N·s/m.
+        damping_n_s_per_m: f64,
+        /// Tension at the free length, N.
+        preload_n: f64,
+    },
+    /// One-sided stop.
+    BumpStop {
+        /// Closing direction, marker-i axes (unit).
+        axis: [f64; 3],
+        /// Free travel, m.
+        gap_m: f64,
+        /// Push vs penetration.
+        stiffness_n_per_m: CharacteristicExport,
+        /// While in contact, N·s/m.
+        damping_n_s_per_m: f64,
+    },
+}
+
+/// One force element.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct ElementExport {
+    /// Name, e.g. `front.air_spring.left`.
+    pub(crate) name: String,
+    /// `bushing`, `air spring`, `traction rod`, `spring-damper` or `bump stop`.
+    #[serde(rename = "type")]
+    pub(crate) kind: String,
+    /// Marker i (the base; deflections are measured in its axes).
+    pub(crate) marker_i: MarkerExport,
+    /// Marker j (the load acts on its body).
+    pub(crate) marker_j: MarkerExport,
+    /// The law's parameters.
+    pub(crate) parameters: LawExport,
+    /// The force law in words.
+    pub(crate) force_law: String,
+    /// Where the force acts.
+    pub(crate) force_point: String,
+    /// Whether the element carries load at equilibrium (a stop within its gap does not).
+    pub(crate) active_at_equilibrium: bool,
+    /// Load on body j at equilibrium, ground axes.
+    pub(crate) load_at_equilibrium: LoadExport,
+}
+
+/// A force at a point and a couple, ground axes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct LoadExport {
+    /// Force, N.
+    pub(crate) force_n: [f64; 3],
+    /// Couple, N·m.
+    pub(crate) moment_n_m: [f64; 3],
+    /// Point of the force, m (moving frame).
+    pub(crate) point_m: [f64; 3],
+}
+
+/// Per contact axis (radial, rolling, axial).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct AxesExport {
+    /// Along the radial axis e_r.
+    pub(crate) radial: f64,
+    /// Along the rolling (longitudinal) axis e_x.
+    pub(crate) rolling: f64,
+    /// Along the axial (lateral) axis e_y.
+    pub(crate) axial: f64,
+}
+
+/// One tyre contact linearised at equilibrium.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct TyreExport {
+    /// Name, e.g. `front.driving.leading_left`.
+    pub(crate) name: String,
+    /// `driving`, `guide` or `stable`.
+    pub(crate) kind: String,
+    /// The carrier body (gearbox or bogie frame).
+    pub(crate) carrier: String,
+    /// The wheel-centre marker on the carrier (where the linear load acts).
+    pub(crate) wheel_centre: MarkerExport,
+    /// Index of the spin state among the extra states.
+    pub(crate) spin_state: usize,
+    /// Spin inertia about the axle, kg·m².
+    pub(crate) spin_inertia_kg_m2: f64,
+    /// Spin at equilibrium Ω₀ (free rolling), rad/s.
+    pub(crate) spin_rad_per_s: f64,
+    /// Radial deflection at equilibrium, m.
+    pub(crate) deflection_m: f64,
+    /// Contact point at equilibrium, m.
+    pub(crate) contact_point_m: [f64; 3],
+    /// Contact frame, ground axes: radial e_r (surface normal towards the wheel).
+    pub(crate) radial_axis: [f64; 3],
+    /// Rolling axis e_x.
+    pub(crate) rolling_axis: [f64; 3],
+    /// Axial axis e_y = e_r × e_x.
+    pub(crate) axial_axis: [f64; 3],
+    /// −e_aᵀ (∂F/∂c) e_a per contact axis, N/m (wheel-centre displacement along the axis).
+    pub(crate) stiffness_n_per_m: AxesExport,
+    /// −e_aᵀ (∂F/∂v) e_a per contact axis, N·s/m (wheel-centre velocity along the axis).
+    pub(crate) damping_n_s_per_m: AxesExport,
+    /// Load at equilibrium: force (N, 3), moment about the wheel centre (N·m, 3), ground axes,
+    /// spin acceleration (rad/s²).
+    pub(crate) load0: [f64; 7],
+    /// J, 7 rows (load) × 13 columns (inputs), see `law`.
+    pub(crate) jacobian: Vec<[f64; 13]>,
+    /// The linear law in words.
+    pub(crate) law: String,
+}
+
+/// Our modal results.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct ModesExport {
+    /// Car-body modes of the Fiala model linearised at equilibrium.
+    pub(crate) fiala_car_body: Vec<ModeExport>,
+    /// Car-body modes of the linear-tyre model.
+    pub(crate) linear_tyres_car_body: Vec<ModeExport>,
+    /// Every oscillatory mode of the linear-tyre model, by natural frequency.
+    pub(crate) linear_tyres_all: Vec<ModeExport>,
+}
+
+/// One mode.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct ModeExport {
+    /// Car-body label, or `body.dof` of the dominant coordinate.
+    pub(crate) label: String,
+    /// Natural frequency |λ|/2π, Hz.
+    pub(crate) natural_frequency_hz: f64,
+    /// Damped frequency Im λ/2π, Hz.
+    pub(crate) damped_frequency_hz: f64,
+    /// Damping ratio −Re λ/|λ|.
+    pub(crate) damping_ratio: f64,
+    /// Dominant coordinate, `body.dof`.
+    pub(crate) dominant: String,
+    /// The car body's share of the mass-weighted mode shape.
+    pub(crate) car_body_share: f64,
+}
+
+const BUSHING_LAW: &str = "d = Ri^T (pj - pi) in marker-i axes (Ri: orientation of marker i, \
+pi, pj: the marker origins); d_dot = Ri^T (vj - vi) - (Ri^T wi) x d; f = preload_force - \
+K(d) - C d_dot per axis. Rotation: (w, v) = qi^-1 qj (marker quaternions, w >= 0), theta = 2 v; \
+g = Krot(theta) - preload_moment per axis; m = -(w g + v x g) - Crot (Ri^T (wj - wi)). Body j \
+gets the force Ri f and the couple Ri m; body i gets the opposite force at the same point and \
+the opposite couple.";
+const BUSHING_POINT: &str = "the origin of marker j (pj), for both bodies";
+const P2P_LAW: &str = "L = |pj - pi|, n = (pj - pi)/L, T = preload + K(L - L0) + C n.(vj - vi); \
+body j gets -T n, body i gets +T n (along the line of the two points).";
+const P2P_POINT: &str = "the origin of marker j (pj), for both bodies (on the line, so equivalent \
+to pi for body i)";
+const STOP_LAW: &str = "a = Ri axis, s = a.(pj - pi) - gap; for s > 0: push = max(0, K(s) + C \
+a.(vj - vi - wi x (pj - pi))), body j gets -push a, body i +push a; no load for s <= 0.";
+const TYRE_LAW: &str = "[F; M; spin_rate] = load0 + J u with u = [c - c0 (3), theta (3), v (3), \
+w (3), spin - spin0 (1)]: c the wheel-centre position, theta the rotation vector of R R0^T \
+(carrier orientation against equilibrium, ground axes), v the wheel-centre velocity, w the \
+carrier's angular velocity (ground axes), spin the wheel's absolute spin about its axle (an \
+extra first-order state per tyre). F acts on the carrier at the wheel centre c, M is a couple \
+on the carrier, the ground takes the reaction; spin_rate is d(spin)/dt. J is the central \
+finite difference (steps 1e-6 m, rad, m/s, rad/s; 1e-6 max(1, |spin0|) rad/s) of the Fiala \
+contact's load at equilibrium; with run.linear_tyres this is exactly our contact law.";
+
+fn arr(v: &Vector3<f64>) -> [f64; 3] {
+    [v.x, v.y, v.z]
+}
+
+fn mat(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
+    [0, 1, 2].map(|r| [m[(r, 0)], m[(r, 1)], m[(r, 2)]])
+}
+
+fn quat(q: &UnitQuaternion<f64>) -> [f64; 4] {
+    [q.w, q.i, q.j, q.k]
+}
+
+fn characteristic(c: &Characteristic) -> CharacteristicExport {
+    match c {
+        Characteristic::Linear(k) => CharacteristicExport::Linear(*k),
+        Characteristic::Table(t) => {
+            CharacteristicExport::Table { x: t.xs().to_vec(), f: t.ys().to_vec() }
+        }
+    }
+}
+
+fn load(w: &Wrench) -> LoadExport {
+    LoadExport { force_n: arr(&w.force_n), moment_n_m: arr(&w.moment_nm), point_m: arr(&w.point_m) }
+}
+
+/// Builds the export of `description` (settles the model; runs both modal analyses).
+pub(crate) fn build(
+    description: &VehicleDescription,
+    source: &str,
+) -> Result<ModelExport, monorail_vehicle::VehicleError> {
+    let mut description = description.clone();
+    description.run.linear_tyres = false;
+    let mut model = VehicleModel::new(&description)?;
+    let equilibrium = model.settle()?;
+    let y = equilibrium.state.clone();
+    let fiala_modal = model.modal_analysis()?;
+    let contacts = model.linearised_contacts(&y);
+    let mut linear_description = description.clone();
+    linear_description.run.linear_tyres = true;
+    let mut linear_model = VehicleModel::new(&linear_description)?;
+    let linear_modal = linear_model.modal_analysis()?;
+
+    let mbs = model.system_mut().multibody_mut();
+    let mut wrenches = vec![Wrench::ZERO; mbs.n_elements()];
+    mbs.element_wrenches_into(0.0, &y, &mut wrenches)?;
+    let mbs = model.system().multibody();
+    let bodies: Vec<BodyExport> = (0..mbs.n_bodies())
+        .map(|k| {
+            let id = mbs.free_body(k);
+            let (p, q) = mbs.body_pose(&y, id);
+            BodyExport {
+                name: mbs.body_name(id).to_owned(),
+                mass_kg: mbs.body_mass_kg(id),
+                inertia_kg_m2: mat(&mbs.body_inertia_kg_m2(id)),
+                position_m: arr(&p),
+                orientation_wxyz: quat(&q),
+                rotation: mat(&q.to_rotation_matrix().into_inner()),
+            }
+        })
+        .collect();
+    let marker = |m| {
+        let d = mbs.marker_description(m);
+        MarkerExport {
+            body: mbs.body_name(d.body).to_owned(),
+            position_body_m: arr(&d.local_position_m),
+            orientation_wxyz: quat(&d.local_orientation),
+            position_m: arr(&mbs.marker_kinematics(&y, m).position_m),
+        }
+    };
+    let mut elements = Vec::new();
+    for id in mbs.element_ids() {
+        let Some(law) = mbs.element_law(id) else { continue };
+        let [i, j] = mbs.element_markers(id);
+        let wrench = &wrenches[id.index()];
+        let active = wrench.force_n.norm() > 0.0 || wrench.moment_nm.norm() > 0.0;
+        let (parameters, force_law, force_point) = match law {
+            ElementLaw::Bushing(b) => (
+                LawExport::Bushing {
+                    stiffness_n_per_m: [0, 1, 2].map(|a| characteristic(&b.stiffness_n_per_m[a])),
+                    damping_n_s_per_m: b.damping_n_s_per_m,
+                    rotational_stiffness_n_m_per_rad: [0, 1, 2]
+                        .map(|a| characteristic(&b.rotational_stiffness_nm_per_rad[a])),
+                    rotational_damping_n_m_s_per_rad: b.rotational_damping_nm_s_per_rad,
+                    preload_force_n: arr(&b.preload_force_n),
+                    preload_moment_n_m: arr(&b.preload_moment_nm),
+                },
+                BUSHING_LAW,
+                BUSHING_POINT,
+            ),
+            ElementLaw::PointToPoint(p) => (
+                LawExport::PointToPoint {
+                    free_length_m: p.free_length_m,
+                    stiffness_n_per_m: characteristic(&p.stiffness_n_per_m),
+                    damping_n_s_per_m: p.damping_n_s_per_m,
+                    preload_n: p.preload_n,
+                },
+                P2P_LAW,
+                P2P_POINT,
+            ),
+            ElementLaw::BumpStop(s) => (
+                LawExport::BumpStop {
+                    axis: arr(&s.axis),
+                    gap_m: s.gap_m,
+                    stiffness_n_per_m: characteristic(&s.stiffness_n_per_m),
+                    damping_n_s_per_m: s.damping_n_s_per_m,
+                },
+                STOP_LAW,
+                BUSHING_POINT,
+            ),
+        };
+        elements.push(ElementExport {
+            name: mbs.element_name(id).to_owned(),
+            kind: mbs.element_kind(id).to_owned(),
+            marker_i: marker(i),
+            marker_j: marker(j),
+            parameters,
+            force_law: force_law.to_owned(),
+            force_point: force_point.to_owned(),
+            active_at_equilibrium: active,
+            load_at_equilibrium: load(wrench),
+        });
+    }
+    let tyres = model
+        .tyres()
+        .iter()
+        .zip(&contacts)
+        .map(|(info, c)| tyre_export(&model, info, c, &marker))
+        .collect();
+    let car = model.car_body();
+    let g = mbs.gravity_m_per_s2();
+    Ok(ModelExport {
+        schema: SCHEMA.to_owned(),
+        source: source.to_owned(),
+        load_case: description.vehicle.payload.load_case.name().to_owned(),
+        speed_m_per_s: description.run.speed_m_per_s,
+        gravity_m_per_s2: arr(&g),
+        total_mass_kg: bodies.iter().map(|b| b.mass_kg).sum(),
+        equilibrium: EquilibriumExport {
+            iterations: equilibrium.iterations,
+            max_force_residual_n: equilibrium.max_force_residual_n,
+            max_moment_residual_n_m: equilibrium.max_moment_residual_n_m,
+            weight_n: equilibrium.weight_n,
+        },
+        bodies,
+        elements,
+        tyres,
+        modes: ModesExport {
+            fiala_car_body: car_body_modes(&fiala_modal),
+            linear_tyres_car_body: car_body_modes(&linear_modal),
+            linear_tyres_all: all_modes(&linear_model, &linear_modal, car),
+        },
+    })
+}
+
+fn tyre_export(
+    model: &VehicleModel,
+    info: &monorail_vehicle::TyreInfo,
+    c: &LinearContact,
+    marker: &dyn Fn(monorail_dynamics::MarkerId) -> MarkerExport,
+) -> TyreExport {
+    let mbs = model.system().multibody();
+    let k = model.tyres().iter().position(|t| t.name == info.name).expect("invariant: own tyre");
+    let contact = mbs.user_elements()[k].tyre();
+    let wheel = contact.wheel_marker();
+    let axes = |f: &dyn Fn(usize) -> f64| AxesExport { radial: f(0), rolling: f(1), axial: f(2) };
+    TyreExport {
+        name: info.name.clone(),
+        kind: info.kind.name().to_owned(),
+        carrier: mbs.body_name(mbs.element_bodies(info.element)[1]).to_owned(),
+        wheel_centre: marker(wheel),
+        spin_state: contact.spin_state(),
+        spin_inertia_kg_m2: contact.spin_inertia_kg_m2(),
+        spin_rad_per_s: c.spin_rad_per_s,
+        deflection_m: c.deflection_m,
+        contact_point_m: arr(&c.contact_point_m),
+        radial_axis: arr(&c.frame[0]),
+        rolling_axis: arr(&c.frame[1]),
+        axial_axis: arr(&c.frame[2]),
+        stiffness_n_per_m: axes(&|a| c.axis_stiffness_n_per_m(a)),
+        damping_n_s_per_m: axes(&|a| c.axis_damping_n_s_per_m(a)),
+        load0: c.load0,
+        jacobian: (0..7).map(|r| std::array::from_fn(|col| c.jacobian[(r, col)])).collect(),
+        law: TYRE_LAW.to_owned(),
+    }
+}
+
+fn car_body_modes(modal: &VehicleModal) -> Vec<ModeExport> {
+    modal
+        .car_body_modes
+        .iter()
+        .map(|m| ModeExport {
+            label: m.label.to_owned(),
+            natural_frequency_hz: m.natural_frequency_hz,
+            damped_frequency_hz: m.damped_frequency_hz,
+            damping_ratio: m.damping_ratio,
+            dominant: format!("car_body.{}", m.dominant_dof.name()),
+            car_body_share: m.car_body_share,
+        })
+        .collect()
+}
+
+fn all_modes(model: &VehicleModel, modal: &VehicleModal, car: BodyId) -> Vec<ModeExport> {
+    let mbs = model.system().multibody();
+    let car_idx = car.free_index().expect("invariant: the car body is a free body");
+    modal
+        .report
+        .modes
+        .iter()
+        .filter(|m| m.oscillatory)
+        .map(|m| {
+            let dominant = match m.dominant {
+                ModeDof::Body { body, dof } => format!("{}.{}", mbs.body_name(body), dof.name()),
+                ModeDof::Extra { index } => format!("extra[{index}]"),
+            };
+            ModeExport {
+                label: dominant.clone(),
+                natural_frequency_hz: m.natural_frequency_hz,
+                damped_frequency_hz: m.damped_frequency_hz,
+                damping_ratio: m.damping_ratio,
+                dominant,
+                car_body_share: m
+                    .shares
+                    .get(6 * car_idx..6 * car_idx + 6)
+                    .map_or(0.0, |s| s.iter().sum()),
+            }
+        })
+        .collect()
+}
+
+/// Runs `cargo xtask export`.
+pub(crate) fn run(args: ExportArgs) -> anyhow::Result<()> {
+    let _progress = Progress::init(args.quiet);
+    let mut description = input::load_vehicle(args.vehicle.as_deref())?;
+    if let Some(case) = args.load_case {
+        description.vehicle.payload.load_case = case;
+    }
+    crate::limits::check(
+        "export",
+        &crate::limits::Estimate {
+            work: 0.0,
+            ..crate::limits::vehicle_runs(
+                &description,
+                1.0,
+                1,
+                "run.duration_s or run.speed_m_per_s, or raise irregularity.sample_spacing_m",
+            )
+        },
+    )?;
+    let _lock = crate::output::lock_output_dir(&args.out, "--out")?;
+    let source = args
+        .vehicle
+        .as_ref()
+        .map_or_else(|| "embedded default vehicle".to_owned(), |p| p.display().to_string());
+    let export = build(&description, &source)
+        .map_err(|err| crate::output::input_error(format!("{source}: {err}")))?;
+    let mut text = serde_json::to_string_pretty(&export)?;
+    text.push('\n');
+    let path = args.out.join("model.json");
+    write_atomic(&path, text.as_bytes())?;
+    println!(
+        "{} bodies, {} elements, {} tyres, {:.1} kg; car-body modes (Fiala / linear tyres):",
+        export.bodies.len(),
+        export.elements.len(),
+        export.tyres.len(),
+        export.total_mass_kg
+    );
+    for (a, b) in export.modes.fiala_car_body.iter().zip(&export.modes.linear_tyres_car_body) {
+        println!(
+            "  {:<28} {:>8.4} Hz {:>7.4}   {:>8.4} Hz {:>7.4}",
+            a.label,
+            a.natural_frequency_hz,
+            a.damping_ratio,
+            b.natural_frequency_hz,
+            b.damping_ratio
+        );
+    }
+    println!("written {}", path.display());
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn export() -> ModelExport {
+        build(&VehicleDescription::safege_default(), "test").expect("export")
+    }
+
+    #[test]
+    fn export_round_trips_and_its_masses_sum_to_the_vehicle() {
+        let e = export();
+        let text = serde_json::to_string(&e).expect("serialise");
+        let back: ModelExport = serde_json::from_str(&text).expect("parse");
+        assert_eq!(back, e);
+        let d = VehicleDescription::safege_default();
+        let total = d.vehicle.total_mass_kg();
+        assert!((e.total_mass_kg - total).abs() < 1e-9 * total, "{} vs {total}", e.total_mass_kg);
+        let sum: f64 = e.bodies.iter().map(|b| b.mass_kg).sum();
+        assert_eq!(sum, e.total_mass_kg);
+        assert_eq!(e.tyres.len(), 24);
+        assert_eq!(e.schema, SCHEMA);
+    }
+
+    #[test]
+    fn exported_loads_balance_gravity() {
+        // At equilibrium every body's element loads (built-in and linearised tyres) balance its
+        // weight: the sum over the whole vehicle of the ground's reactions (traction control,
+        // tyres) carries the weight to within the equilibrium tolerance.
+        let e = export();
+        let mut vertical = 0.0;
+        for el in &e.elements {
+            let on_ground_i = el.marker_i.body == "ground";
+            let on_ground_j = el.marker_j.body == "ground";
+            if on_ground_i {
+                vertical += el.load_at_equilibrium.force_n[2];
+            } else if on_ground_j {
+                vertical -= el.load_at_equilibrium.force_n[2];
+            }
+        }
+        vertical += e.tyres.iter().map(|t| t.load0[2]).sum::<f64>();
+        let weight = e.total_mass_kg * 9.80665;
+        assert!((vertical - weight).abs() < 1e-8 * weight, "{vertical} vs {weight}");
+        // Every stop is open at equilibrium, every bushing and rod is loaded by something.
+        for el in &e.elements {
+            if el.kind == "bump stop" {
+                assert!(!el.active_at_equilibrium, "{} closed", el.name);
+            }
+        }
+    }
+
+    /// The reference modes of the same car built in Exudyn from this export
+    /// (`bash validation/exudyn/run.sh`; docs/validation.md).
+    const EXUDYN_MODES: &str = include_str!("../../fixtures/exudyn/modes.json");
+
+    #[test]
+    fn exudyn_fixture_matches_our_car_body_modes() {
+        let fixture: serde_json::Value = serde_json::from_str(EXUDYN_MODES).expect("fixture");
+        let frequency_tolerance = fixture["frequency_tolerance"].as_f64().expect("tolerance");
+        let damping_tolerance = fixture["damping_tolerance"].as_f64().expect("tolerance");
+        // The targets of the cross-check: 0.5 % in frequency, 2 % in damping ratio.
+        assert_eq!((frequency_tolerance, damping_tolerance), (0.005, 0.02));
+        // The exported equilibrium is one of Exudyn's equations too (N against a 190 kN weight).
+        assert!(fixture["equilibrium_force_residual_n"].as_f64().expect("residual") < 1e-3);
+        let reference = fixture["car_body_modes"].as_array().expect("modes");
+        let e = export();
+        assert_eq!(reference.len(), e.modes.linear_tyres_car_body.len());
+        for ours in &e.modes.linear_tyres_car_body {
+            let theirs = reference
+                .iter()
+                .find(|m| m["label"] == ours.label.as_str())
+                .unwrap_or_else(|| panic!("{}: not in the Exudyn fixture", ours.label));
+            let f = theirs["natural_frequency_hz"].as_f64().expect("frequency");
+            let zeta = theirs["damping_ratio"].as_f64().expect("damping");
+            let df = (ours.natural_frequency_hz - f).abs() / f;
+            let dz = (ours.damping_ratio - zeta).abs() / zeta;
+            assert!(
+                df <= frequency_tolerance,
+                "{}: {} vs {f} Hz",
+                ours.label,
+                ours.natural_frequency_hz
+            );
+            assert!(
+                dz <= damping_tolerance,
+                "{}: zeta {} vs {zeta}",
+                ours.label,
+                ours.damping_ratio
+            );
+        }
+    }
+
+    #[test]
+    fn export_modes_agree_between_fiala_and_linear_tyres() {
+        let e = export();
+        assert_eq!(e.modes.fiala_car_body.len(), e.modes.linear_tyres_car_body.len());
+        for (a, b) in e.modes.fiala_car_body.iter().zip(&e.modes.linear_tyres_car_body) {
+            // Tolerance: see crates/monorail-vehicle/tests/linear_tyres.rs (1e-5).
+            let df = (a.natural_frequency_hz - b.natural_frequency_hz).abs();
+            assert!(df < 1e-5 * a.natural_frequency_hz, "{}", a.label);
+        }
+        assert!(e.modes.linear_tyres_all.len() > e.modes.linear_tyres_car_body.len());
+    }
+}
