@@ -75,7 +75,8 @@ def characteristic(c, x):
 class Vehicle:
     """The exported model in Exudyn."""
 
-    def __init__(self, model):
+    def __init__(self, model, kick=None):
+        """kick: optional (body name, velocity, angular velocity) of initial rates (ground axes)."""
         self.model = model
         self.names = [b["name"] for b in model["bodies"]]
         self.index = {n: k for k, n in enumerate(self.names)}
@@ -92,7 +93,11 @@ class Vehicle:
             angles = rbu.RotationMatrix2RotXYZ(rot)
             ref = list(b["position_m"]) + list(angles)
             self.reference.append(np.array(ref))
-            node = mbs.AddNode(NodeRigidBodyRxyz(referenceCoordinates=ref))
+            rates = [0.0] * 6
+            if kick is not None and kick[0] == b["name"]:
+                g = rbu.RotXYZ2G(angles)
+                rates = list(kick[1]) + list(np.linalg.solve(g, np.array(kick[2])))
+            node = mbs.AddNode(NodeRigidBodyRxyz(referenceCoordinates=ref, initialVelocities=rates))
             j = np.array(b["inertia_kg_m2"])
             body = mbs.AddObject(
                 ObjectRigidBody(
@@ -320,6 +325,44 @@ def classify(model, lam, vectors, n_bodies):
     return modes, car_modes
 
 
+def free_response(model):
+    """Exudyn's free response to the exported velocity kick of the car body, RK4 (RK44) at the
+    exported step; returns times, car-body coordinates as exported, wall time (s)."""
+    r = model["response"]
+    vehicle = Vehicle(model, kick=("car_body", r["car_body_velocity_m_per_s"], r["car_body_angular_velocity_rad_per_s"]))
+    car = vehicle.index["car_body"]
+    mbs = vehicle.mbs
+    from exudyn.itemInterface import SensorNode
+
+    sensor = mbs.AddSensor(
+        SensorNode(nodeNumber=vehicle.nodes[car], storeInternal=True, outputVariableType=exu.OutputVariableType.Coordinates)
+    )
+    mbs.Assemble()
+    settings = exu.SimulationSettings()
+    end = r["time_s"][-1]
+    settings.timeIntegration.endTime = end
+    settings.timeIntegration.numberOfSteps = int(round(end / r["step_s"]))
+    settings.timeIntegration.verboseMode = 0
+    settings.solution.file.write = False
+    settings.solution.sensors.writePeriod = r["step_s"]
+    start = time.perf_counter()
+    mbs.SolveDynamic(settings, solverType=exu.DynamicSolverType.RK44)
+    wall = time.perf_counter() - start
+    data = np.array(mbs.GetSensorStoredData(sensor))
+    ref = vehicle.reference[car]
+    r0 = rbu.RotXYZ2RotationMatrix(ref[3:6])
+    rows = []
+    for row in data:
+        c = ref + row[1:7]
+        rot = rbu.RotXYZ2RotationMatrix(c[3:6])
+        theta = Rotation.from_matrix(rot @ r0.T).as_rotvec()
+        rows.append(list(row[1:4]) + list(theta))
+    times = data[:, 0]
+    ours_t = np.array(r["time_s"])
+    resampled = np.array([np.interp(ours_t, times, np.array(rows)[:, k]) for k in range(6)]).T
+    return ours_t, resampled, wall, vehicle.evaluations
+
+
 def main():
     model_path, out_dir = sys.argv[1], sys.argv[2]
     with open(model_path) as f:
@@ -383,6 +426,18 @@ def main():
         worst_all = max(worst_all, abs(rel))
         all_rows.append((o, best, rel))
 
+    # Time domain: the same free response in both codes.
+    t, theirs, wall, response_evaluations = free_response(model)
+    ours = np.array(model["response"]["car_body"])
+    names = ["x (m)", "y (m)", "z (m)", "roll (rad)", "pitch (rad)", "yaw (rad)"]
+    response_rows = []
+    worst_response = 0.0
+    for k in range(6):
+        peak = np.abs(ours[:, k]).max()
+        diff = np.abs(theirs[:, k] - ours[:, k]).max()
+        worst_response = max(worst_response, diff / peak)
+        response_rows.append((names[k], peak, diff, diff / peak))
+
     result = {
         "source": "Exudyn " + exu.__version__ + " from cargo xtask export (" + model["schema"] + ")",
         "load_case": model["load_case"],
@@ -393,6 +448,8 @@ def main():
         "equilibrium_moment_residual_n_m": moment_residual,
         "equilibrium_spin_rate_residual_rad_per_s2": float(spin_residual),
         "solver_difference": solver_difference,
+        "response_max_difference_over_peak": worst_response,
+        "response_wall_time_per_simulated_s": wall / t[-1],
         "car_body_modes": [
             {key: m[key] for key in ("label", "natural_frequency_hz", "damped_frequency_hz", "damping_ratio", "car_body_share", "dominant")}
             for m in car_modes
@@ -450,10 +507,33 @@ def main():
             f"{e['natural_frequency_hz']:.4f} | {e['damping_ratio']:.4f} | {e['dominant']} | {rel:+.1e} |"
         )
     lines += ["", f"Largest relative frequency difference over all {len(all_rows)} modes: {worst_all:.1e}.", ""]
+    r = model["response"]
+    lines += [
+        "## Free response (linear tyres in both codes)",
+        "",
+        f"From the equilibrium, the car body kicked to v = {r['car_body_velocity_m_per_s']} m/s and "
+        f"ω = {r['car_body_angular_velocity_rad_per_s']} rad/s (ground axes); {t[-1]:.1f} s, RK4 at "
+        f"{r['step_s']} s in both codes (ours on quaternions, Exudyn's RK44 on Tait-Bryan angles), "
+        f"compared at every {t[1] - t[0]:.3f} s.",
+        "",
+        "| car-body coordinate | peak (ours) | largest difference | difference / peak |",
+        "|---|---|---|---|",
+    ]
+    for name, peak, diff, rel in response_rows:
+        lines.append(f"| {name} | {peak:.4e} | {diff:.2e} | {rel:.1e} |")
+    lines += [
+        "",
+        f"Largest difference / peak: {worst_response:.1e} (target 1e-2).",
+        "",
+        f"Wall time per simulated second: ours {r['wall_time_s'] / t[-1]:.4f} s (Rust, RK4), Exudyn "
+        f"{wall / t[-1]:.2f} s (RK44 with the force laws in a Python user function, "
+        f"{response_evaluations} evaluations). Timings depend on the machine's load.",
+        "",
+    ]
     with open(f"{out_dir}/report.md", "w") as f:
         f.write("\n".join(lines))
     print("\n".join(lines[:20 + len(rows)]))
-    ok = worst_f <= FREQUENCY_TOLERANCE and worst_z <= DAMPING_TOLERANCE and not missing
+    ok = worst_f <= FREQUENCY_TOLERANCE and worst_z <= DAMPING_TOLERANCE and not missing and worst_response <= 0.01
     sys.exit(0 if ok else 1)
 
 

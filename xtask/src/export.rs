@@ -65,7 +65,40 @@ pub(crate) struct ModelExport {
     pub(crate) tyres: Vec<TyreExport>,
     /// Our modal results.
     pub(crate) modes: ModesExport,
+    /// Our free response of the linear-tyre model to a velocity kick of the car body.
+    pub(crate) response: ResponseExport,
 }
+
+/// A free response of the linear-tyre model from the equilibrium with the car body's velocity
+/// kicked: a deterministic transient that excites every car-body mode, for a time-domain
+/// comparison with the same equations in another code.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct ResponseExport {
+    /// Initial velocity of the car body's centre of mass, ground axes, m/s.
+    pub(crate) car_body_velocity_m_per_s: [f64; 3],
+    /// Initial angular velocity of the car body, ground axes, rad/s.
+    pub(crate) car_body_angular_velocity_rad_per_s: [f64; 3],
+    /// Integrator (classical RK4 at a fixed step).
+    pub(crate) integrator: String,
+    /// Its step, s.
+    pub(crate) step_s: f64,
+    /// Output times, s.
+    pub(crate) time_s: Vec<f64>,
+    /// The car body at each output: centre-of-mass displacement from equilibrium (m, ground
+    /// axes) and rotation vector of R·R₀ᵀ (rad, ground axes).
+    pub(crate) car_body: Vec<[f64; 6]>,
+    /// Wall time of the integration, s (the file's only field that depends on the machine).
+    pub(crate) wall_time_s: f64,
+}
+
+/// The car body's velocity kick of the free response (m/s, ground axes).
+const KICK_VELOCITY_M_PER_S: [f64; 3] = [0.02, 0.05, 0.05];
+/// The car body's angular-velocity kick of the free response (rad/s, ground axes).
+const KICK_ANGULAR_VELOCITY_RAD_PER_S: [f64; 3] = [0.02, 0.01, 0.01];
+/// Duration of the free response, s (a few periods of the slowest car-body mode but surge).
+const RESPONSE_DURATION_S: f64 = 4.0;
+/// Output interval of the free response, s.
+const RESPONSE_OUTPUT_S: f64 = 0.01;
 
 /// The equilibrium's residuals.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -347,6 +380,7 @@ pub(crate) fn build(
     linear_description.run.linear_tyres = true;
     let mut linear_model = VehicleModel::new(&linear_description)?;
     let linear_modal = linear_model.modal_analysis()?;
+    let response = free_response(&mut linear_model, description.run.step_s)?;
 
     let mbs = model.system_mut().multibody_mut();
     let mut wrenches = vec![Wrench::ZERO; mbs.n_elements()];
@@ -457,6 +491,55 @@ pub(crate) fn build(
             linear_tyres_car_body: car_body_modes(&linear_modal),
             linear_tyres_all: all_modes(&linear_model, &linear_modal, car),
         },
+        response,
+    })
+}
+
+/// The free response of the settled linear-tyre `model` (see [`ResponseExport`]), RK4 at
+/// `step_s`.
+fn free_response(
+    model: &mut VehicleModel,
+    step_s: f64,
+) -> Result<ResponseExport, monorail_vehicle::VehicleError> {
+    let equilibrium = model.settle()?;
+    let car = model.car_body();
+    let mbs = model.system().multibody();
+    let offset = mbs.body_state_offset(car).expect("invariant: the car body is a free body");
+    let (p0, q0) = mbs.body_pose(&equilibrium.state, car);
+    let mut y0 = equilibrium.state.clone();
+    let w = Vector3::from(KICK_ANGULAR_VELOCITY_RAD_PER_S);
+    let w_body = q0.inverse() * w;
+    y0[offset + 7..offset + 10].copy_from_slice(&KICK_VELOCITY_M_PER_S);
+    y0[offset + 10..offset + 13].copy_from_slice(w_body.as_slice());
+    let n = y0.len();
+    let mut rk4 = monorail_dynamics::Rk4::new(n, &monorail_dynamics::Rk4Config { step_s })?;
+    let config = monorail_dynamics::IntegrateConfig {
+        t_start_s: 0.0,
+        t_end_s: RESPONSE_DURATION_S,
+        output_interval_s: RESPONSE_OUTPUT_S,
+        wall_clock_budget: None,
+        max_steps: None,
+    };
+    let mut time_s = Vec::new();
+    let mut car_body = Vec::new();
+    let mut sink = |sys: &mut monorail_vehicle::VehicleSystem, t: f64, y: &[f64]| {
+        let (p, q) = sys.multibody().body_pose(y, car);
+        let d = p - p0;
+        let theta = (q * q0.inverse()).scaled_axis();
+        time_s.push(t);
+        car_body.push([d.x, d.y, d.z, theta.x, theta.y, theta.z]);
+    };
+    let started = std::time::Instant::now();
+    monorail_dynamics::integrate(model.system_mut(), &mut rk4, &y0, &config, &mut sink)?;
+    let wall_time_s = started.elapsed().as_secs_f64();
+    Ok(ResponseExport {
+        car_body_velocity_m_per_s: KICK_VELOCITY_M_PER_S,
+        car_body_angular_velocity_rad_per_s: KICK_ANGULAR_VELOCITY_RAD_PER_S,
+        integrator: "rk4".to_owned(),
+        step_s,
+        time_s,
+        car_body,
+        wall_time_s,
     })
 }
 
