@@ -75,9 +75,13 @@ def characteristic(c, x):
 class Vehicle:
     """The exported model in Exudyn."""
 
-    def __init__(self, model, kick=None):
-        """kick: optional (body name, velocity, angular velocity) of initial rates (ground axes)."""
+    def __init__(self, model, kick=None, connector_semantics=False):
+        """kick: optional (body name, velocity, angular velocity) of initial rates (ground axes).
+        connector_semantics: evaluate the bushings' and air springs' translational part as
+        Exudyn's CartesianSpringDamper does (deflection and force in ground axes, each body's
+        force at its own marker), to measure what that difference does to the modes."""
         self.model = model
+        self.connector_semantics = connector_semantics
         self.names = [b["name"] for b in model["bodies"]]
         self.index = {n: k for k, n in enumerate(self.names)}
         self.n_bodies = len(self.names)
@@ -200,6 +204,17 @@ class Vehicle:
         return ri @ f, ri @ m, pj
 
     @staticmethod
+    def cartesian(law, mi, mj):
+        """Translational law with CartesianSpringDamper's semantics: ground axes, the preload
+        as a constant ground-axes force, the forces at the two marker positions."""
+        pi, ri, vi, _, _ = mi
+        pj, _, vj, _, _ = mj
+        d = pj - pi
+        elastic = np.array([characteristic(law["stiffness_n_per_m"][a], d[a]) for a in range(3)])
+        f = np.array(law["preload_force_n"]) - elastic - np.array(law["damping_n_s_per_m"]) * (vj - vi)
+        return f, pi, pj
+
+    @staticmethod
     def point_to_point(law, mi, mj):
         pi, _, vi, _, _ = mi
         pj, _, vj, _, _ = mj
@@ -245,6 +260,12 @@ class Vehicle:
             mi = self.marker(states, el["marker_i"])
             mj = self.marker(states, el["marker_j"])
             kind = law["law"]
+            if kind == "bushing" and self.connector_semantics:
+                f, m, p = self.bushing(law, mi, mj)
+                f_ground, pi, pj = self.cartesian(law, mi, mj)
+                apply(mj[4], f_ground, m, pj)
+                apply(mi[4], -f_ground, -m, pi)
+                continue
             if kind == "bushing":
                 f, m, p = self.bushing(law, mi, mj)
             elif kind == "point_to_point":
@@ -450,6 +471,7 @@ def main():
         "solver_difference": solver_difference,
         "response_max_difference_over_peak": worst_response,
         "response_wall_time_per_simulated_s": wall / t[-1],
+        "response": {"time_s": [float(x) for x in t], "car_body": [[float(x) for x in row] for row in theirs]},
         "car_body_modes": [
             {key: m[key] for key in ("label", "natural_frequency_hz", "damped_frequency_hz", "damping_ratio", "car_body_share", "dominant")}
             for m in car_modes
@@ -507,6 +529,38 @@ def main():
             f"{e['natural_frequency_hz']:.4f} | {e['damping_ratio']:.4f} | {e['dominant']} | {rel:+.1e} |"
         )
     lines += ["", f"Largest relative frequency difference over all {len(all_rows)} modes: {worst_all:.1e}.", ""]
+    # The size of the connector-semantics difference (not used for the comparison above).
+    emulated = Vehicle(model, connector_semantics=True)
+    eig_c = emulated.mbs.ComputeODE2Eigenvalues(computeComplexEigenvalues=True, useAbsoluteValues=False)
+    mc, kc, dc = solver.ComputeLinearizedSystem(emulated.mbs)
+    ac = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.inv(mc) @ kc, -np.linalg.inv(mc) @ dc]])
+    lam_c, vec_c = np.linalg.eig(ac)
+    _, car_c = classify(model, lam_c, vec_c, n_bodies)
+    semantics = {m["label"]: m for m in car_c}
+    lines += [
+        "## Size of the connector-semantics difference",
+        "",
+        "The same model with the bushings' and air springs' translational law evaluated as Exudyn's "
+        "CartesianSpringDamper does (deflection and preload in ground axes instead of the rotating "
+        "marker-i axes, each body's force at its own marker instead of both at marker j):",
+        "",
+        "| mode | ours (Hz) | connector semantics (Hz) | Δf/f | ζ ours | ζ connector semantics |",
+        "|---|---|---|---|---|---|",
+    ]
+    worst_semantics = 0.0
+    for label, ref in ours_linear.items():
+        m = semantics.get(label)
+        if m is None:
+            lines.append(f"| {label} | {ref['natural_frequency_hz']:.4f} | (no such mode) | – | {ref['damping_ratio']:.4f} | – |")
+            continue
+        rel = (m["natural_frequency_hz"] - ref["natural_frequency_hz"]) / ref["natural_frequency_hz"]
+        worst_semantics = max(worst_semantics, abs(rel))
+        lines.append(
+            f"| {label} | {ref['natural_frequency_hz']:.4f} | {m['natural_frequency_hz']:.4f} | {100 * rel:+.2f} % | "
+            f"{ref['damping_ratio']:.4f} | {m['damping_ratio']:.4f} |"
+        )
+    lines += ["", f"Largest car-body frequency change: {100 * worst_semantics:.2f} %.", ""]
+    del eig_c
     r = model["response"]
     lines += [
         "## Free response (linear tyres in both codes)",

@@ -760,6 +760,29 @@ mod tests {
     }
 
     #[test]
+    fn exudyn_fixture_matches_our_free_response() {
+        // The same kick integrated by Exudyn (RK44 at the same step): within 1 % of each
+        // coordinate's peak (measured: 1.2e-8; the codes integrate the same equations with
+        // the same scheme, so only the rotation parametrisation's round-off differs).
+        let fixture: serde_json::Value = serde_json::from_str(EXUDYN_MODES).expect("fixture");
+        let theirs = fixture["response"]["car_body"].as_array().expect("response");
+        let times = fixture["response"]["time_s"].as_array().expect("times");
+        let e = export();
+        assert_eq!(theirs.len(), e.response.car_body.len());
+        for (t, ours) in times.iter().zip(&e.response.time_s) {
+            assert!((t.as_f64().expect("time") - ours).abs() < 1e-9);
+        }
+        for k in 0..6 {
+            let peak = e.response.car_body.iter().map(|r| r[k].abs()).fold(0.0, f64::max);
+            assert!(peak > 0.0, "coordinate {k} not excited");
+            for (row, ours) in theirs.iter().zip(&e.response.car_body) {
+                let value = row[k].as_f64().expect("value");
+                assert!((value - ours[k]).abs() <= 0.01 * peak, "coordinate {k}: {value} vs {}", ours[k]);
+            }
+        }
+    }
+
+    #[test]
     fn export_modes_agree_between_fiala_and_linear_tyres() {
         let e = export();
         assert_eq!(e.modes.fiala_car_body.len(), e.modes.linear_tyres_car_body.len());
