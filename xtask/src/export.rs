@@ -711,7 +711,7 @@ mod tests {
         vertical += e.tyres.iter().map(|t| t.load0[2]).sum::<f64>();
         let weight = e.total_mass_kg * 9.80665;
         assert!((vertical - weight).abs() < 1e-8 * weight, "{vertical} vs {weight}");
-        // Every stop is open at equilibrium, every bushing and rod is loaded by something.
+        // Every stop is open at the default equilibrium.
         for el in &e.elements {
             if el.kind == "bump stop" {
                 assert!(!el.active_at_equilibrium, "{} closed", el.name);
@@ -777,7 +777,11 @@ mod tests {
             assert!(peak > 0.0, "coordinate {k} not excited");
             for (row, ours) in theirs.iter().zip(&e.response.car_body) {
                 let value = row[k].as_f64().expect("value");
-                assert!((value - ours[k]).abs() <= 0.01 * peak, "coordinate {k}: {value} vs {}", ours[k]);
+                assert!(
+                    (value - ours[k]).abs() <= 0.01 * peak,
+                    "coordinate {k}: {value} vs {}",
+                    ours[k]
+                );
             }
         }
     }
