@@ -203,28 +203,13 @@ impl ComfortAnalyser {
         out.vertical_segments.clear();
         for seg_idx in 0..n_segments {
             let range = seg_idx * hop..seg_idx * hop + n_segment;
-            self.transform_segments(&lateral[range.clone()], Some(&vertical[range]));
-            let tables = self.segment_tables.as_ref().expect("invariant: prepared");
-            out.lateral_segments.push(self.index_of(&tables.lateral, &self.power_a, unit_scale));
-            out.vertical_segments.push(self.index_of(&tables.vertical, &self.power_b, unit_scale));
+            let (lat_w, vert_w) =
+                self.segment_pair(&lateral[range.clone()], &vertical[range], unit_scale);
+            out.lateral_segments.push(lat_w);
+            out.vertical_segments.push(vert_w);
         }
-        out.lateral_sperling = self.config.combination.combine(&out.lateral_segments);
-        out.vertical_sperling = self.config.combination.combine(&out.vertical_segments);
-        out.lateral_rating = SperlingRating::of(out.lateral_sperling);
-        out.vertical_rating = SperlingRating::of(out.vertical_sperling);
-
-        self.prepare_iso(n, sample_rate_hz);
-        let buffer = self.engine.input(n);
-        for ((z, &y), &v) in buffer.iter_mut().zip(lateral).zip(vertical) {
-            *z = rustfft::num_complex::Complex::new(y, v);
-        }
-        self.engine.transform_pair(n, &mut self.power_a, &mut self.power_b);
-        let tables = self.iso_tables.as_ref().expect("invariant: prepared");
-        let lat_ms = lanes::dot(&tables.wd, &self.power_a);
-        let vert_ms = lanes::dot(&tables.wk, &self.power_b);
-        out.lateral_iso2631_wd_rms_m_per_s2 = lat_ms.sqrt();
-        out.vertical_iso2631_wk_rms_m_per_s2 = vert_ms.sqrt();
-
+        let (lat_ms, vert_ms) = self.iso_mean_squares(lateral, vertical, sample_rate_hz);
+        self.finish_sensor_point(out, lat_ms.sqrt(), vert_ms.sqrt());
         let all_finite = [
             out.lateral_sperling,
             out.vertical_sperling,
@@ -239,9 +224,62 @@ impl ComfortAnalyser {
         Ok(())
     }
 
+    /// The lateral and vertical Sperling index of one segment pair (N samples each, tables
+    /// prepared by [`Self::prepare_segments`]); `unit_scale` converts m/s² into the constant's
+    /// amplitude unit. The pair shares one complex FFT.
+    pub(crate) fn segment_pair(
+        &mut self,
+        lateral: &[f64],
+        vertical: &[f64],
+        unit_scale: f64,
+    ) -> (f64, f64) {
+        self.transform_segments(lateral, Some(vertical));
+        let tables = self.segment_tables.as_ref().expect("invariant: prepared");
+        (
+            self.index_of(&tables.lateral, &self.power_a, unit_scale),
+            self.index_of(&tables.vertical, &self.power_b, unit_scale),
+        )
+    }
+
+    /// The ISO 2631-1 weighted mean squares (Wd lateral, Wk vertical) of one stretch of a
+    /// sensor point's record (equal lengths, at least one sample), (m/s²)²: one complex FFT of
+    /// the stretch, Parseval.
+    pub(crate) fn iso_mean_squares(
+        &mut self,
+        lateral: &[f64],
+        vertical: &[f64],
+        sample_rate_hz: f64,
+    ) -> (f64, f64) {
+        let n = lateral.len();
+        self.prepare_iso(n, sample_rate_hz);
+        let buffer = self.engine.input(n);
+        for ((z, &y), &v) in buffer.iter_mut().zip(lateral).zip(vertical) {
+            *z = rustfft::num_complex::Complex::new(y, v);
+        }
+        self.engine.transform_pair(n, &mut self.power_a, &mut self.power_b);
+        let tables = self.iso_tables.as_ref().expect("invariant: prepared");
+        (lanes::dot(&tables.wd, &self.power_a), lanes::dot(&tables.wk, &self.power_b))
+    }
+
+    /// Fills `out`'s combined indices and ratings from its per-segment values, and its ISO
+    /// r.m.s. values.
+    pub(crate) fn finish_sensor_point(
+        &self,
+        out: &mut SensorPointReport,
+        lateral_iso_rms_m_per_s2: f64,
+        vertical_iso_rms_m_per_s2: f64,
+    ) {
+        out.lateral_sperling = self.config.combination.combine(&out.lateral_segments);
+        out.vertical_sperling = self.config.combination.combine(&out.vertical_segments);
+        out.lateral_rating = SperlingRating::of(out.lateral_sperling);
+        out.vertical_rating = SperlingRating::of(out.vertical_sperling);
+        out.lateral_iso2631_wd_rms_m_per_s2 = lateral_iso_rms_m_per_s2;
+        out.vertical_iso2631_wk_rms_m_per_s2 = vertical_iso_rms_m_per_s2;
+    }
+
     /// Validates a record of `n` samples at `sample_rate_hz`, (re)builds the segment tables
     /// if the segment length or rate changed, and returns the segment length N.
-    fn prepare_segments(
+    pub(crate) fn prepare_segments(
         &mut self,
         n: usize,
         sample_rate_hz: f64,
@@ -355,7 +393,7 @@ impl ComfortAnalyser {
         }
     }
 
-    fn hop(&self, n_segment: usize) -> usize {
+    pub(crate) fn hop(&self, n_segment: usize) -> usize {
         ((n_segment as f64 * (1.0 - self.config.overlap)).round() as usize).max(1)
     }
 

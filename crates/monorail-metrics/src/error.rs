@@ -151,6 +151,13 @@ pub enum MetricsError {
         /// V0 of the tyre, m³.
         trapped_volume_m3: f64,
     },
+    /// A chunk of an accumulated run ([`crate::RunAccumulator`]) does not fit the run its first
+    /// chunk began: another sample rate, another number of records or other parameters.
+    #[error("a chunk of an accumulated run differs from the first chunk in its {what}")]
+    ChunkMismatch {
+        /// What differs (`sample rate`, `sensor points`, `tyres`, `elastic components`, …).
+        what: &'static str,
+    },
     /// An objective weight is negative or not finite.
     #[error("objective weight {index} must be finite and non-negative, got {value}")]
     InvalidWeight {

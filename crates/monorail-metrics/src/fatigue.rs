@@ -132,6 +132,121 @@ impl RainflowCounter {
     }
 }
 
+/// A rainflow count fed one sample at a time: the same cycles, in the same order and with the
+/// same indices, as [`RainflowCounter::count`] of the whole record, but holding only the
+/// residue (the reversal stack, which grows with the number of distinct range levels, not
+/// with the record's length) and the last two points.
+///
+/// Full cycles are reported as they close; [`RainflowStream::finish`] adds the last sample as
+/// a reversal and reports the residue's half cycles.
+#[derive(Debug, Default, Clone)]
+pub struct RainflowStream {
+    stack: Vec<(usize, f64)>,
+    /// Samples seen.
+    n: usize,
+    /// The first sample (until the second arrives).
+    first: f64,
+    /// The last distinct value and the difference that led to it.
+    x: f64,
+    d_last: f64,
+    /// The last sample.
+    last: f64,
+}
+
+impl RainflowStream {
+    /// An empty count.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Samples seen so far.
+    pub fn samples(&self) -> usize {
+        self.n
+    }
+
+    /// Reversals held on the residue stack.
+    pub fn residue_len(&self) -> usize {
+        self.stack.len()
+    }
+
+    /// Reads the next sample, reporting every cycle it closes.
+    pub fn push(&mut self, sample: f64, on_cycle: &mut impl FnMut(RainflowCycle)) {
+        let idx = self.n;
+        self.n += 1;
+        match idx {
+            0 => self.first = sample,
+            1 => {
+                // The first sample is always a reversal (module docs).
+                Self::push_reversal(&mut self.stack, (0, self.first), on_cycle);
+                self.x = sample;
+                self.d_last = sample - self.first;
+            }
+            _ => {
+                if sample != self.x {
+                    let d_next = sample - self.x;
+                    if self.d_last * d_next < 0.0 {
+                        Self::push_reversal(&mut self.stack, (idx - 1, self.x), on_cycle);
+                    }
+                    self.x = sample;
+                    self.d_last = d_next;
+                }
+            }
+        }
+        self.last = sample;
+    }
+
+    /// Ends the record: the last sample is a reversal, and the residue counts as half cycles
+    /// from its start. The count is then empty again.
+    pub fn finish(&mut self, on_cycle: &mut impl FnMut(RainflowCycle)) {
+        if self.n >= 2 {
+            Self::push_reversal(&mut self.stack, (self.n - 1, self.last), on_cycle);
+            for pair in self.stack.windows(2) {
+                on_cycle(cycle(pair[0], pair[1], 0.5));
+            }
+        }
+        self.stack.clear();
+        self.n = 0;
+    }
+
+    /// ASTM E1049-85 §5.4.4 steps 2–4 after reading `point` (as [`RainflowCounter::count`]).
+    fn push_reversal(
+        stack: &mut Vec<(usize, f64)>,
+        point: (usize, f64),
+        on_cycle: &mut impl FnMut(RainflowCycle),
+    ) {
+        stack.push(point);
+        while stack.len() >= 3 {
+            let n = stack.len();
+            let (x1, x2, x3) = (stack[n - 3].1, stack[n - 2].1, stack[n - 1].1);
+            let x = (x3 - x2).abs();
+            let y = (x2 - x1).abs();
+            if x < y {
+                break;
+            }
+            if n == 3 {
+                on_cycle(cycle(stack[0], stack[1], 0.5));
+                stack.remove(0);
+            } else {
+                on_cycle(cycle(stack[n - 3], stack[n - 2], 1.0));
+                let last = stack[n - 1];
+                stack.truncate(n - 3);
+                stack.push(last);
+            }
+        }
+    }
+}
+
+/// The cycle between reversals `a` and `b` with `count` ½ or 1.
+fn cycle(a: (usize, f64), b: (usize, f64), count: f64) -> RainflowCycle {
+    RainflowCycle {
+        range: (a.1 - b.1).abs(),
+        mean: 0.5 * (a.1 + b.1),
+        count,
+        start_idx: a.0,
+        end_idx: b.0,
+    }
+}
+
 /// The S–N curve and reference cycle rate of the damage-equivalent load. Validated at
 /// construction (and when deserialised).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]

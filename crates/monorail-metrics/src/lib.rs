@@ -21,6 +21,7 @@
 //! | elastic-component stress σ: r.m.s., peak | Eq. (27), Pa | [`ComponentRecord`] → [`ComponentReport`] |
 //! | damage-equivalent stress range σ_eq | ASTM E1049-85 rainflow, Basquin, Miner; Pa | [`ComponentReport`], [`RainflowCounter`] |
 //! | all of a run | | [`MetricsWorkspace`], [`evaluate_run`] → [`PerformanceReport`] |
+//! | all of a run, fed as it goes | bounded state, same report | [`RunAccumulator`] → [`PerformanceReport`] |
 //! | objective ob | Eqs. (33)–(37) | [`Objective::evaluate`] → [`ObjectiveReport`] |
 //!
 //! # Sperling index (GB/T 5599-2019)
@@ -151,13 +152,14 @@ mod record;
 mod report;
 mod spectrum;
 mod sperling;
+mod stream;
 mod stress;
 mod tyres;
 
 pub use crate::{
     comfort::{ComfortAnalyser, iso2631_weighted_rms, sperling_index},
     error::{MetricsError, RecordId},
-    fatigue::{FatigueParams, RainflowCounter, RainflowCycle},
+    fatigue::{FatigueParams, RainflowCounter, RainflowCycle, RainflowStream},
     iso2631::IsoWeighting,
     objective::{MetricForms, NoiseForm, Objective, ObjectiveReport, StressForm, WearForm},
     record::{AccelerationRecord, AccelerationUnit, STANDARD_GRAVITY_M_PER_S2},
@@ -169,6 +171,7 @@ pub use crate::{
         Detrend, Direction, SegmentCombination, SperlingConfig, SperlingConstant, SperlingRating,
         SperlingReport, Window, frequency_correction, sperling_line_index,
     },
+    stream::{BlockedMoments, DEFAULT_BLOCK_S, RunAccumulator},
     stress::{ComponentParams, ComponentRecord, ComponentReport, StaticForce},
     tyres::{
         AirParams, REFERENCE_SOUND_PRESSURE_PA, TyreMetricParams, TyreRecord, TyreReport,

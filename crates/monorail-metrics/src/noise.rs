@@ -79,16 +79,35 @@ impl PressureModel {
         scratch: &mut FitScratch,
         force_exact: bool,
     ) -> f64 {
+        self.excess_moments(half_chords_m, lo, hi, scratch, force_exact).std()
+    }
+
+    /// The shifted sums of q over the samples `half_chords_m` (all within [lo, hi]) that
+    /// [`Self::excess_std`] reduces: by a verified Chebyshev fit or, failing that, exactly.
+    pub(crate) fn excess_moments(
+        &self,
+        half_chords_m: &[f64],
+        lo: f64,
+        hi: f64,
+        scratch: &mut FitScratch,
+        force_exact: bool,
+    ) -> ShiftedMoments {
         if half_chords_m.is_empty() || hi <= lo {
-            return 0.0;
+            // Every sample has the same q (or there is none): no fluctuation.
+            let shift = if half_chords_m.is_empty() { 0.0 } else { self.excess(lo) };
+            return ShiftedMoments { n: half_chords_m.len(), shift, sum: 0.0, sum_sq: 0.0 };
         }
         if !force_exact && self.fit_any(lo, hi, scratch).is_some() {
             if monomial_passes(scratch) {
-                return std_by_horner(&scratch.monomial, half_chords_m, lo, hi);
+                let (sum, sum_sq) = sums_by_horner(&scratch.monomial, half_chords_m, lo, hi);
+                let shift = scratch.monomial[0];
+                return ShiftedMoments { n: half_chords_m.len(), shift, sum, sum_sq };
             }
-            return std_by_clenshaw(&scratch.coeffs, half_chords_m, lo, hi);
+            let (sum, sum_sq) = sums_by_clenshaw(&scratch.coeffs, half_chords_m, lo, hi);
+            let shift = scratch.coeffs[0];
+            return ShiftedMoments { n: half_chords_m.len(), shift, sum, sum_sq };
         }
-        self.std_exact(half_chords_m)
+        self.moments_exact(half_chords_m)
     }
 
     /// The first degree of [`FIT_DEGREES`] whose fit on [lo, hi] passes, with its coefficients
@@ -97,7 +116,7 @@ impl PressureModel {
         FIT_DEGREES.into_iter().find(|&degree| self.fit(lo, hi, degree, scratch))
     }
 
-    fn std_exact(&self, half_chords_m: &[f64]) -> f64 {
+    fn moments_exact(&self, half_chords_m: &[f64]) -> ShiftedMoments {
         let q_ref = self.excess(half_chords_m[0]);
         let (mut sum, mut sum_sq) = (0.0, 0.0);
         for &a in half_chords_m {
@@ -105,7 +124,7 @@ impl PressureModel {
             sum += d;
             sum_sq += d * d;
         }
-        population_std(sum, sum_sq, half_chords_m.len())
+        ShiftedMoments { n: half_chords_m.len(), shift: q_ref, sum, sum_sq }
     }
 
     /// Chebyshev interpolant of degree `degree` of q on [lo, hi] at first-kind nodes, into
@@ -230,9 +249,9 @@ fn horner_tail(poly: &[f64], t: f64) -> f64 {
     acc * t
 }
 
-/// Population standard deviation of the monomial series over the samples, mapped from
+/// Σe and Σe² of the monomial series less its constant term, e, over the samples, mapped from
 /// [lo, hi] to [−1, 1]; eight samples at a time.
-fn std_by_horner(poly: &[f64], samples: &[f64], lo: f64, hi: f64) -> f64 {
+fn sums_by_horner(poly: &[f64], samples: &[f64], lo: f64, hi: f64) -> (f64, f64) {
     let scale = 2.0 / (hi - lo);
     let shift = (hi + lo) / (hi - lo);
     // Values are taken relative to p₀ (a constant shift leaves the deviation unchanged).
@@ -263,7 +282,7 @@ fn std_by_horner(poly: &[f64], samples: &[f64], lo: f64, hi: f64) -> f64 {
         sum_all += e;
         sum_sq_all += e * e;
     }
-    population_std(sum_all, sum_sq_all, samples.len())
+    (sum_all, sum_sq_all)
 }
 
 /// Σ_{k≥1} c_k T_k(t) by Clenshaw's recurrence (the value minus c₀).
@@ -276,9 +295,9 @@ fn clenshaw_tail(coeffs: &[f64], t: f64) -> f64 {
     t * b1 - b2
 }
 
-/// Population standard deviation of the Chebyshev series (less c₀, which shifts every value
-/// equally) over the samples, mapped from [lo, hi] to [−1, 1].
-fn std_by_clenshaw(coeffs: &[f64], samples: &[f64], lo: f64, hi: f64) -> f64 {
+/// Σe and Σe² of the Chebyshev series less c₀ (which shifts every value equally), e, over the
+/// samples, mapped from [lo, hi] to [−1, 1].
+fn sums_by_clenshaw(coeffs: &[f64], samples: &[f64], lo: f64, hi: f64) -> (f64, f64) {
     let scale = 2.0 / (hi - lo);
     let shift = (hi + lo) / (hi - lo);
     let mut sum = [0.0; LANES];
@@ -311,12 +330,36 @@ fn std_by_clenshaw(coeffs: &[f64], samples: &[f64], lo: f64, hi: f64) -> f64 {
         sum_all += e;
         sum_sq_all += e * e;
     }
-    population_std(sum_all, sum_sq_all, samples.len())
+    (sum_all, sum_sq_all)
 }
 
-/// √(Σd²/n − (Σd/n)²) from shifted sums, clamped at 0 against rounding.
-fn population_std(sum: f64, sum_sq: f64, n: usize) -> f64 {
-    let n_f = n as f64;
-    let mean = sum / n_f;
-    (sum_sq / n_f - mean * mean).max(0.0).sqrt()
+/// The sums of n values q taken relative to a shift: Σd and Σd² with d = q − shift.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ShiftedMoments {
+    pub(crate) n: usize,
+    pub(crate) shift: f64,
+    pub(crate) sum: f64,
+    pub(crate) sum_sq: f64,
+}
+
+impl ShiftedMoments {
+    /// The population variance Σd²/n − (Σd/n)², clamped at 0 against rounding (0 for n = 0).
+    pub(crate) fn variance(&self) -> f64 {
+        if self.n == 0 {
+            return 0.0;
+        }
+        let n_f = self.n as f64;
+        let mean = self.sum / n_f;
+        (self.sum_sq / n_f - mean * mean).max(0.0)
+    }
+
+    /// √(Σd²/n − (Σd/n)²), clamped at 0 against rounding.
+    pub(crate) fn std(&self) -> f64 {
+        self.variance().sqrt()
+    }
+
+    /// The mean of the values, shift + Σd/n (the shift for n = 0).
+    pub(crate) fn mean(&self) -> f64 {
+        if self.n == 0 { self.shift } else { self.shift + self.sum / self.n as f64 }
+    }
 }

@@ -97,7 +97,7 @@ pub struct SensorPointReport {
 }
 
 impl SensorPointReport {
-    fn empty() -> Self {
+    pub(crate) fn empty() -> Self {
         Self {
             lateral_sperling: 0.0,
             lateral_rating: SperlingRating::Excellent,
@@ -233,14 +233,7 @@ impl MetricsWorkspace {
         report: &mut PerformanceReport,
     ) -> Result<(), MetricsError> {
         let n_points = run.sensor_points.len();
-        if n_points == 0 {
-            return Err(MetricsError::NoSensorPoints);
-        }
-        if let SensorAggregation::Point(point) = self.config.sensor_aggregation
-            && point >= n_points
-        {
-            return Err(MetricsError::UnknownSensorPoint { point, n_points });
-        }
+        check_sensor_points(self.config.sensor_aggregation, n_points)?;
         report.sensor_points.truncate(n_points);
         while report.sensor_points.len() < n_points {
             report.sensor_points.push(SensorPointReport::empty());
@@ -256,19 +249,7 @@ impl MetricsWorkspace {
                 out,
             )?;
         }
-        let points = &report.sensor_points;
-        let aggregate = |value: fn(&SensorPointReport) -> f64| match self.config.sensor_aggregation
-        {
-            SensorAggregation::Maximum => {
-                points.iter().map(value).fold(f64::NEG_INFINITY, f64::max)
-            }
-            SensorAggregation::Mean => points.iter().map(value).sum::<f64>() / n_points as f64,
-            SensorAggregation::Point(point) => value(&points[point]),
-        };
-        report.lateral_sperling = aggregate(|p| p.lateral_sperling);
-        report.vertical_sperling = aggregate(|p| p.vertical_sperling);
-        report.lateral_rating = SperlingRating::of(report.lateral_sperling);
-        report.vertical_rating = SperlingRating::of(report.vertical_sperling);
+        aggregate_sensor_points(self.config.sensor_aggregation, report);
 
         report.tyres.clear();
         for (tyre_idx, tyre) in run.tyres.iter().enumerate() {
@@ -291,25 +272,61 @@ impl MetricsWorkspace {
                 &mut self.rainflow,
             )?);
         }
-        let (tyres, components) = (&report.tyres, &report.components);
-        report.totals = MetricTotals {
-            sperling: report.lateral_sperling + report.vertical_sperling,
-            wear_n_per_m2: tyres.iter().map(|t| t.wear_index_n_per_m2).sum(),
-            noise_db: tyres.iter().map(|t| t.noise_level_db).sum(),
-            stress_pa: components.iter().map(|c| c.stress_rms_pa).sum(),
-            tread_wear_rate_n_per_m2: tyres.iter().map(|t| t.tread_wear_rate_n_per_m2).sum(),
-            noise_energy_pa2: tyres
-                .iter()
-                .map(|t| t.acoustic_pressure_rms_pa * t.acoustic_pressure_rms_pa)
-                .sum(),
-            stress_peak_pa: components.iter().map(|c| c.stress_peak_pa).sum(),
-            stress_damage_equivalent_pa: components
-                .iter()
-                .map(|c| c.stress_damage_equivalent_pa)
-                .sum(),
-        };
+        fill_totals(report);
         Ok(())
     }
+}
+
+/// Checks a run's sensor-point count against `aggregation` (at least one; an existing point).
+pub(crate) fn check_sensor_points(
+    aggregation: SensorAggregation,
+    n_points: usize,
+) -> Result<(), MetricsError> {
+    if n_points == 0 {
+        return Err(MetricsError::NoSensorPoints);
+    }
+    if let SensorAggregation::Point(point) = aggregation
+        && point >= n_points
+    {
+        return Err(MetricsError::UnknownSensorPoint { point, n_points });
+    }
+    Ok(())
+}
+
+/// W_y, W_z (Eq. 33) and their ratings from the report's sensor points per `aggregation`.
+pub(crate) fn aggregate_sensor_points(
+    aggregation: SensorAggregation,
+    report: &mut PerformanceReport,
+) {
+    let points = &report.sensor_points;
+    let n_points = points.len();
+    let aggregate = |value: fn(&SensorPointReport) -> f64| match aggregation {
+        SensorAggregation::Maximum => points.iter().map(value).fold(f64::NEG_INFINITY, f64::max),
+        SensorAggregation::Mean => points.iter().map(value).sum::<f64>() / n_points as f64,
+        SensorAggregation::Point(point) => value(&points[point]),
+    };
+    report.lateral_sperling = aggregate(|p| p.lateral_sperling);
+    report.vertical_sperling = aggregate(|p| p.vertical_sperling);
+    report.lateral_rating = SperlingRating::of(report.lateral_sperling);
+    report.vertical_rating = SperlingRating::of(report.vertical_sperling);
+}
+
+/// The totals of Eqs. (33)–(36) from the report's indices, tyres and components.
+pub(crate) fn fill_totals(report: &mut PerformanceReport) {
+    let (tyres, components) = (&report.tyres, &report.components);
+    report.totals = MetricTotals {
+        sperling: report.lateral_sperling + report.vertical_sperling,
+        wear_n_per_m2: tyres.iter().map(|t| t.wear_index_n_per_m2).sum(),
+        noise_db: tyres.iter().map(|t| t.noise_level_db).sum(),
+        stress_pa: components.iter().map(|c| c.stress_rms_pa).sum(),
+        tread_wear_rate_n_per_m2: tyres.iter().map(|t| t.tread_wear_rate_n_per_m2).sum(),
+        noise_energy_pa2: tyres
+            .iter()
+            .map(|t| t.acoustic_pressure_rms_pa * t.acoustic_pressure_rms_pa)
+            .sum(),
+        stress_peak_pa: components.iter().map(|c| c.stress_peak_pa).sum(),
+        stress_damage_equivalent_pa: components.iter().map(|c| c.stress_damage_equivalent_pa).sum(),
+    };
 }
 
 /// Evaluates one run with a fresh workspace (convenience; reuse a [`MetricsWorkspace`] in loops).

@@ -9,6 +9,7 @@ mod objective;
 mod properties;
 mod report;
 mod sperling;
+mod stream;
 mod stress;
 mod tyres;
 
