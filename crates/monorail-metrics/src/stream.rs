@@ -553,8 +553,10 @@ impl SensorStream {
             let start = self.iso_start - self.base;
             self.iso_block(comfort, start..start + block, rate)?;
         }
+        // Drop what neither the next segment nor the next block needs, at most once a hop or
+        // a block: the buffer stays within 2B + one chunk + min(hop, B) samples.
         let keep_from = (self.next_segment * hop).min(self.iso_start);
-        if keep_from - self.base > self.lateral.len() / 2 {
+        if keep_from - self.base >= hop.min(block) {
             let drop = keep_from - self.base;
             self.lateral.drain(..drop);
             self.vertical.drain(..drop);

@@ -75,5 +75,7 @@ pub use self::{
         SENSOR_NAMES, SensorSeries, StopSeries, TyreSeries, run_case,
     },
     scenario::{BUILTIN_SCENARIOS, ROUTE_END_MARGIN_M, Scenario},
-    summary::{AirSpringSummary, CurvingSummary, RunSummary, StopSummary, TyreSummary},
+    summary::{
+        AirSpringSummary, CurvingSummary, RunSummary, StopSummary, SummaryStream, TyreSummary,
+    },
 };

@@ -1,6 +1,8 @@
 //! From the vehicle's run output to this crate's input records: the adapter between
 //! [`crate::RunOutput`] (struct of arrays) and [`RunRecord`] (plain
-//! slices), and the one [`PerformanceReport`] of a simulated run.
+//! slices), and the one [`PerformanceReport`] of a simulated run — from its whole record
+//! ([`evaluate_run_output`]) or accumulated as the run goes ([`run_streamed`],
+//! [`RunMetricsStream`]), which keeps a bounded state instead of the record.
 //!
 //! The rest of the crate never sees the vehicle model: a measured record and a simulated one
 //! feed [`MetricsWorkspace`] the same way. This module only decides which of a run's series
@@ -26,11 +28,11 @@
 //! Both scale absolute values only where they cancel in the objective: g₄ = Σσ/Σσ₀ does not
 //! depend on A_s at all (one A_s for every set), and V₀ enters g₃ only through the logarithm.
 
-use crate::RunOutput;
+use crate::{RunOutput, RunSummary, VehicleError, VehicleModel, summary::SummaryStream};
 use monorail_metrics::{
     ComponentParams, ComponentRecord, MetricsConfig, MetricsError, MetricsWorkspace,
-    PerformanceReport, RunRecord, SensorPointRecord, StaticForce, TyreMetricParams, TyreRecord,
-    swept_volume,
+    PerformanceReport, RunAccumulator, RunRecord, SensorPointRecord, StaticForce, TyreMetricParams,
+    TyreRecord, swept_volume,
 };
 
 /// Depth of the trapped-air segment as a fraction of the tyre radius (see the module docs).
@@ -50,6 +52,14 @@ pub fn evaluate_run_output(
     output: &RunOutput,
     workspace: &mut MetricsWorkspace,
 ) -> Result<PerformanceReport, MetricsError> {
+    with_run_record(output, |record| workspace.evaluate(record))?
+}
+
+/// Calls `f` with `output`'s records mapped onto a [`RunRecord`] (see the module docs).
+fn with_run_record<R>(
+    output: &RunOutput,
+    f: impl FnOnce(&RunRecord<'_>) -> R,
+) -> Result<R, MetricsError> {
     let sensors: Vec<SensorPointRecord<'_>> = output
         .sensors
         .iter()
@@ -88,12 +98,101 @@ pub fn evaluate_run_output(
             params: area,
         })
         .collect();
-    workspace.evaluate(&RunRecord {
+    Ok(f(&RunRecord {
         sample_rate_hz: output.output_rate_hz,
         sensor_points: &sensors,
         tyres: &tyres,
         components: &components,
-    })
+    }))
+}
+
+/// The metrics of a run accumulated chunk by chunk ([`RunAccumulator`]): feed it the chunks of
+/// [`crate::VehicleModel::run_chunked`]. The report equals [`evaluate_run_output`] of the
+/// whole record bit for bit when the run records less than two blocks (2 ×
+/// [`monorail_metrics::DEFAULT_BLOCK_S`] = 60 s), and differs beyond only in the
+/// blockwise ISO 2631 r.m.s. and noise level (monorail-metrics, `RunAccumulator`).
+#[derive(Debug)]
+pub struct RunMetricsStream {
+    accumulator: RunAccumulator,
+    error: Option<MetricsError>,
+}
+
+impl RunMetricsStream {
+    /// A stream for `config`.
+    pub fn new(config: &MetricsConfig) -> Result<Self, MetricsError> {
+        Ok(Self { accumulator: RunAccumulator::new(config)?, error: None })
+    }
+
+    /// Adds the next chunk; the first error is kept for [`RunMetricsStream::finish`] and the
+    /// chunks after it are ignored.
+    pub fn push(&mut self, chunk: &RunOutput) {
+        if self.error.is_some() {
+            return;
+        }
+        let pushed = with_run_record(chunk, |record| self.accumulator.push(record));
+        if let Err(err) = pushed.and_then(|r| r) {
+            self.error = Some(err);
+        }
+    }
+
+    /// Values held by the accumulator (its bounded state).
+    pub fn kept_values(&self) -> usize {
+        self.accumulator.kept_values()
+    }
+
+    /// The run's report (or the first error met).
+    pub fn finish(&mut self) -> Result<PerformanceReport, MetricsError> {
+        match self.error.take() {
+            Some(err) => Err(err),
+            None => self.accumulator.finish(),
+        }
+    }
+}
+
+/// Samples per chunk of a streamed run: 1.28 s at 200 Hz, about 0.5 MB of record.
+pub const STREAM_CHUNK_SAMPLES: usize = 256;
+
+/// A run whose metrics and summary were accumulated as it went, without its record.
+#[derive(Debug, Clone)]
+pub struct StreamedRun {
+    /// The run's output with empty series: rate, load case, equilibrium, work counters.
+    pub output: RunOutput,
+    /// Every metric (or why the record could not be evaluated).
+    pub report: Result<PerformanceReport, MetricsError>,
+    /// The constraint summary ([`RunSummary::from_run`] of the whole record).
+    pub summary: RunSummary,
+    /// The most f64 values held at once by the chunk and the accumulators, over the run: what
+    /// the run kept instead of its record.
+    pub peak_kept_values: usize,
+}
+
+/// Runs `model`'s case and accumulates its metrics (`config`) and summary as it goes
+/// (chunks of [`STREAM_CHUNK_SAMPLES`]): memory independent of the run's duration.
+pub fn run_streamed(
+    model: &mut VehicleModel,
+    config: &MetricsConfig,
+) -> Result<StreamedRun, VehicleError> {
+    let mut metrics = RunMetricsStream::new(config);
+    let mut summary: Option<SummaryStream> = None;
+    let mut peak_kept_values = 0;
+    let output = model.run_chunked(STREAM_CHUNK_SAMPLES, &mut |chunk| {
+        let stream = summary.get_or_insert_with(|| SummaryStream::new(chunk));
+        stream.push(chunk);
+        let mut kept = stream.kept_values() + chunk_values(chunk);
+        if let Ok(m) = &mut metrics {
+            m.push(chunk);
+            kept += m.kept_values();
+        }
+        peak_kept_values = peak_kept_values.max(kept);
+    })?;
+    let summary = summary.unwrap_or_else(|| SummaryStream::new(&output)).finish();
+    let report = metrics.and_then(|mut m| m.finish());
+    Ok(StreamedRun { output, report, summary, peak_kept_values })
+}
+
+/// Values in the series of a chunk.
+fn chunk_values(chunk: &RunOutput) -> usize {
+    chunk.heap_bytes() / std::mem::size_of::<f64>()
 }
 
 /// [`evaluate_run_output`] with a fresh workspace for `config`.

@@ -239,6 +239,66 @@ pub struct RunOutput {
 }
 
 impl RunOutput {
+    /// Empties every series, keeping names, static values, parameters and capacity.
+    pub fn clear_series(&mut self) {
+        self.time_s.clear();
+        for s in &mut self.sensors {
+            s.lateral_m_per_s2.clear();
+            s.vertical_m_per_s2.clear();
+            s.kinematic_lateral_m_per_s2.clear();
+            s.kinematic_vertical_m_per_s2.clear();
+        }
+        for t in &mut self.tyres {
+            for series in [
+                &mut t.deflection_m,
+                &mut t.radial_force_n,
+                &mut t.rolling_force_n,
+                &mut t.axial_force_n,
+                &mut t.sx,
+                &mut t.sy,
+            ] {
+                series.clear();
+            }
+        }
+        for c in self.gearbox_sets.iter_mut().chain(&mut self.air_springs) {
+            c.force_x_n.clear();
+            c.force_y_n.clear();
+            c.force_z_n.clear();
+        }
+        for stop in &mut self.stops {
+            stop.travel_m.clear();
+        }
+        for b in &mut self.bodies {
+            for series in [
+                &mut b.x_m,
+                &mut b.y_m,
+                &mut b.z_m,
+                &mut b.roll_rad,
+                &mut b.pitch_rad,
+                &mut b.yaw_rad,
+            ] {
+                series.clear();
+            }
+        }
+        if let Some(c) = &mut self.curving {
+            for series in [
+                &mut c.station_m,
+                &mut c.speed_m_per_s,
+                &mut c.curvature_per_m,
+                &mut c.cant_rad,
+                &mut c.grade,
+                &mut c.car_body_roll_rad,
+                &mut c.swing_rad,
+                &mut c.uncompensated_lateral_m_per_s2,
+                &mut c.clearance_margin_m,
+                &mut c.motor_force_n,
+                &mut c.car_body_lag_m,
+            ] {
+                series.clear();
+            }
+        }
+    }
+
     /// Heap memory held by the series, bytes.
     pub fn heap_bytes(&self) -> usize {
         let f = std::mem::size_of::<f64>();
@@ -317,9 +377,65 @@ impl VehicleModel {
         duration_s: f64,
         transient_s: f64,
     ) -> Result<RunOutput, VehicleError> {
+        self.simulate_with(equilibrium, y0, duration_s, transient_s, None)
+    }
+
+    /// Runs the description's case as [`VehicleModel::run`] does, but hands the record to
+    /// `on_chunk` as it is produced, in consecutive chunks of `chunk_samples` samples (the
+    /// last one shorter) that are then dropped: the run keeps at most one chunk. Each chunk is
+    /// a [`RunOutput`] whose series hold that stretch of the record (its `stats` count the
+    /// samples before it). The returned output has empty series and the run's work counters.
+    pub fn run_chunked(
+        &mut self,
+        chunk_samples: usize,
+        on_chunk: &mut dyn FnMut(&RunOutput),
+    ) -> Result<RunOutput, VehicleError> {
+        let equilibrium = self.settle()?;
+        let y0 = equilibrium.state.clone();
+        let run = &self.description.run;
+        let (duration_s, transient_s) = (run.duration_s, run.transient_s);
+        self.simulate_chunked(&equilibrium, &y0, duration_s, transient_s, chunk_samples, on_chunk)
+    }
+
+    /// [`VehicleModel::simulate`] with the record handed to `on_chunk` in chunks of
+    /// `chunk_samples` samples (at least 1) instead of kept (see [`VehicleModel::run_chunked`]).
+    pub fn simulate_chunked(
+        &mut self,
+        equilibrium: &Equilibrium,
+        y0: &[f64],
+        duration_s: f64,
+        transient_s: f64,
+        chunk_samples: usize,
+        on_chunk: &mut dyn FnMut(&RunOutput),
+    ) -> Result<RunOutput, VehicleError> {
+        let chunking = Chunking {
+            chunk_samples: chunk_samples.max(1),
+            on_chunk,
+            equilibrium: equilibrium.clone(),
+            samples_before: 0,
+        };
+        self.simulate_with(equilibrium, y0, duration_s, transient_s, Some(chunking))
+    }
+
+    fn simulate_with(
+        &mut self,
+        equilibrium: &Equilibrium,
+        y0: &[f64],
+        duration_s: f64,
+        transient_s: f64,
+        chunking: Option<Chunking<'_>>,
+    ) -> Result<RunOutput, VehicleError> {
         let run = self.description.run.clone();
-        let mut recorder =
-            Recorder::new(self, equilibrium, duration_s, transient_s, run.output_rate_hz);
+        let chunk_samples = chunking.as_ref().map(|c| c.chunk_samples);
+        let mut recorder = Recorder::new(
+            self,
+            equilibrium,
+            duration_s,
+            transient_s,
+            run.output_rate_hz,
+            chunk_samples,
+        );
+        recorder.chunking = chunking;
         let n_states = self.system.n_states();
         self.system.capture = Capture {
             armed: false,
@@ -347,7 +463,8 @@ impl VehicleModel {
         recorder.resolve_pending(&mut self.system);
         self.system.capture = Capture::default();
         let report = report?;
-        let samples = recorder.time_s.len();
+        recorder.flush();
+        let samples = recorder.samples_before() + recorder.time_s.len();
         Ok(recorder.finish(
             equilibrium.clone(),
             RunStats { steps: report.stats.steps, rhs_evals: report.stats.rhs_evals, samples },
@@ -379,7 +496,7 @@ fn diverged(err: DynamicsError) -> VehicleError {
 /// output capture; the accelerations and tyre samples come from the next right-hand side at
 /// that exact state — for RK4 the first stage of the following step — or, if the integrator
 /// never evaluates it, from one explicit evaluation before the next instant is recorded.
-struct Recorder {
+struct Recorder<'a> {
     transient_s: f64,
     car_body: BodyId,
     car_state_offset: usize,
@@ -403,6 +520,18 @@ struct Recorder {
     bodies: Vec<BodySeries>,
     output_rate_hz: f64,
     curving: Option<CurvingRecorder>,
+    /// Set when the record is handed out in chunks instead of kept.
+    chunking: Option<Chunking<'a>>,
+}
+
+/// Where a chunked run's record goes.
+struct Chunking<'a> {
+    chunk_samples: usize,
+    on_chunk: &'a mut dyn FnMut(&RunOutput),
+    /// The run's equilibrium, lent to each chunk.
+    equilibrium: Equilibrium,
+    /// Samples handed out so far.
+    samples_before: usize,
 }
 
 /// What the recorder needs on a route.
@@ -425,18 +554,22 @@ fn component_force(
     springs.iter().map(|s| s.force_n(mbs, y)).sum()
 }
 
-impl Recorder {
+impl<'a> Recorder<'a> {
+    /// A recorder for the run; `chunk_samples`: the record is handed out in chunks of that many
+    /// samples (the series are sized for one chunk).
     fn new(
         model: &VehicleModel,
         equilibrium: &Equilibrium,
         duration_s: f64,
         transient_s: f64,
         output_rate_hz: f64,
-    ) -> Recorder {
+        chunk_samples: Option<usize>,
+    ) -> Recorder<'a> {
         let mbs = model.system.multibody();
         let y_eq = &equilibrium.state;
-        let capacity =
+        let whole =
             ((duration_s - transient_s) * output_rate_hz * (1.0 + 1e-9)).floor() as usize + 1;
+        let capacity = chunk_samples.map_or(whole, |c| c.min(whole));
         let series = || Vec::with_capacity(capacity);
         let gravity = mbs.gravity_m_per_s2();
         let (_, q_eq) = mbs.body_pose(y_eq, model.car_body);
@@ -531,6 +664,7 @@ impl Recorder {
             air_springs,
             bodies,
             output_rate_hz,
+            chunking: None,
             curving: model.frame.as_ref().map(|frame| {
                 let envelope = &model.clearance;
                 let cg = mbs.body_pose(&mbs.initial_state(), model.car_body).0;
@@ -635,6 +769,52 @@ impl Recorder {
         sys.capture.captured = false;
     }
 
+    /// Samples handed out in chunks so far.
+    fn samples_before(&self) -> usize {
+        self.chunking.as_ref().map_or(0, |c| c.samples_before)
+    }
+
+    /// On a chunked run, hands the samples recorded since the last chunk to its consumer and
+    /// empties the series (every instant recorded is complete: call after
+    /// [`Recorder::resolve_pending`]).
+    fn flush(&mut self) {
+        let Some(chunking) = self.chunking.as_mut() else {
+            return;
+        };
+        if self.time_s.is_empty() {
+            return;
+        }
+        let samples_before = chunking.samples_before;
+        let n = self.time_s.len();
+        let mut chunk = RunOutput {
+            output_rate_hz: self.output_rate_hz,
+            time_s: std::mem::take(&mut self.time_s),
+            sensors: std::mem::take(&mut self.sensors),
+            tyres: std::mem::take(&mut self.tyres),
+            gearbox_sets: std::mem::take(&mut self.gearbox_sets),
+            air_springs: std::mem::take(&mut self.air_springs),
+            stops: std::mem::take(&mut self.stops),
+            bodies: std::mem::take(&mut self.bodies),
+            curving: self.curving.as_mut().map(|c| std::mem::take(&mut c.series)),
+            load_case: self.load_case,
+            equilibrium: chunking.equilibrium.clone(),
+            stats: RunStats { steps: 0, rhs_evals: 0, samples: samples_before },
+        };
+        (chunking.on_chunk)(&chunk);
+        chunk.clear_series();
+        chunking.samples_before += n;
+        self.time_s = chunk.time_s;
+        self.sensors = chunk.sensors;
+        self.tyres = chunk.tyres;
+        self.gearbox_sets = chunk.gearbox_sets;
+        self.air_springs = chunk.air_springs;
+        self.stops = chunk.stops;
+        self.bodies = chunk.bodies;
+        if let (Some(c), Some(series)) = (self.curving.as_mut(), chunk.curving) {
+            c.series = series;
+        }
+    }
+
     fn finish(self, equilibrium: Equilibrium, stats: RunStats) -> RunOutput {
         RunOutput {
             output_rate_hz: self.output_rate_hz,
@@ -691,13 +871,16 @@ impl CurvingRecorder {
     }
 }
 
-impl Sink<VehicleSystem> for Recorder {
+impl Sink<VehicleSystem> for Recorder<'_> {
     fn record(&mut self, sys: &mut VehicleSystem, time_s: f64, y: &[f64]) {
         // Output times are t0 + k·Δt exactly; allow for round-off at the transient's end.
         if time_s < self.transient_s - 1e-9 {
             return;
         }
         self.resolve_pending(sys);
+        if self.chunking.as_ref().is_some_and(|c| self.time_s.len() >= c.chunk_samples) {
+            self.flush();
+        }
         let mbs = sys.multibody();
         self.time_s.push(time_s);
         for (series, springs) in self.gearbox_sets.iter_mut().zip(&self.gearbox_springs) {
