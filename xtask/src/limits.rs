@@ -29,6 +29,13 @@ pub(crate) const BYTES_PER_RECORDED_SAMPLE: f64 = 4_000.0;
 pub(crate) const BYTES_PER_GUIDEWAY_POINT: f64 = 320.0;
 /// Fixed memory of a vehicle model besides its record and guideway (matrices, modes), bytes.
 pub(crate) const BYTES_PER_VEHICLE_MODEL: f64 = 16.0 * 1024.0 * 1024.0;
+/// Bytes per Hz of output rate that a run accumulating its metrics keeps instead of its record
+/// (`monorail_vehicle::metrics::run_streamed`): two 30 s blocks of 54 series (3 sensor points ×
+/// 2 accelerations, 24 tyres × half-chord and radial load), 54 × 2 × 30 s × 8 B = 25.9 kB per
+/// Hz, plus the FFT buffers of one block; rounded up.
+pub(crate) const BYTES_PER_STREAMED_RATE_HZ: f64 = 32.0 * 1024.0;
+/// Samples of the one chunk of record such a run holds at a time.
+pub(crate) const STREAMED_CHUNK_SAMPLES: f64 = 256.0;
 /// Characters per value of a CSV the commands write (shortest round-trip float and a comma).
 pub(crate) const BYTES_PER_CSV_VALUE: f64 = 24.0;
 
@@ -256,6 +263,29 @@ pub(crate) fn vehicle_runs(
     }
 }
 
+/// Estimated cost of one vehicle run of `description` whose metrics accumulate as it goes
+/// (`simulate` without `--timeseries`): its memory is the guideway, the model, one chunk of
+/// record and the accumulators' blocks, independent of the recorded duration, so a long run
+/// is bounded by its work (integration steps) and the guideway it runs on.
+pub(crate) fn streamed_vehicle_run(
+    description: &monorail_vehicle::VehicleDescription,
+    knobs: &str,
+) -> Estimate {
+    let run = &description.run;
+    let mut estimate = vehicle_runs(description, 1.0, 1, knobs);
+    let samples = (run.duration_s - run.transient_s).max(0.0) * run.output_rate_hz;
+    let kept = STREAMED_CHUNK_SAMPLES.min(samples) * BYTES_PER_RECORDED_SAMPLE
+        + BYTES_PER_STREAMED_RATE_HZ * run.output_rate_hz;
+    estimate.memory_bytes -= samples * BYTES_PER_RECORDED_SAMPLE;
+    estimate.memory_bytes += kept;
+    estimate.detail.push_str(&format!(
+        "; metrics accumulated during the run: {} kept instead of the {} record",
+        human_bytes(kept),
+        human_bytes(samples * BYTES_PER_RECORDED_SAMPLE)
+    ));
+    estimate
+}
+
 /// A count in words: an integer below 10¹², else scientific.
 pub(crate) fn fmt_count(n: f64) -> String {
     if n.is_finite() && n < 1e12 { format!("{}", n.round() as u64) } else { format!("{n:.3e}") }
@@ -308,6 +338,35 @@ mod tests {
         let tiny = vehicle_runs(&description, 1.0, 1, "run.step_s");
         let err = check_against("simulate", &tiny, &Limits::default()).unwrap_err();
         assert!(format!("{err:#}").contains("run.step_s"), "{err:#}");
+    }
+
+    #[test]
+    fn an_hour_streamed_is_allowed_and_an_hour_with_its_record_is_refused_on_memory() {
+        let mut description = monorail_vehicle::VehicleDescription::safege_default();
+        description.run.duration_s = 3600.0;
+        let kept = vehicle_runs(&description, 1.0, 1, "--duration-s");
+        // 3 600 s at 200 Hz × 4 kB: 2.9 GB of record; with the 1.7 GB CSV above 4 GiB.
+        assert!(kept.memory_bytes > 2.5 * GIB, "{}", human_bytes(kept.memory_bytes));
+        let streamed = streamed_vehicle_run(&description, "--duration-s");
+        // The 60 km guideway (1.2·10⁶ points × 320 B ≈ 0.37 GB) dominates; the run's own state
+        // is a chunk and the blocks (≈ 7.6 MB at 200 Hz).
+        assert!(streamed.memory_bytes < 0.5 * GIB, "{}", human_bytes(streamed.memory_bytes));
+        assert!(streamed.memory_bytes > 0.3 * GIB, "{}", human_bytes(streamed.memory_bytes));
+        assert!(check_against("simulate", &streamed, &Limits::default()).is_ok());
+        assert_eq!(streamed.work, kept.work, "the same integration steps");
+        // The work limit still bounds it: 10⁹ simulated seconds are refused.
+        description.run.duration_s = 1e9;
+        let endless = streamed_vehicle_run(&description, "--duration-s");
+        let err = check_against("simulate", &endless, &Limits::default()).unwrap_err();
+        assert!(format!("{err:#}").contains("--max-work"), "{err:#}");
+        // The memory of the streamed state does not grow with the recorded duration.
+        let mut short = monorail_vehicle::VehicleDescription::safege_default();
+        short.run.duration_s = 120.0;
+        let (a, b) = (
+            streamed_vehicle_run(&short, "x").memory_bytes,
+            vehicle_runs(&short, 1.0, 1, "x").memory_bytes,
+        );
+        assert!(a < b, "{} vs {}", human_bytes(a), human_bytes(b));
     }
 
     #[test]

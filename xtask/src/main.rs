@@ -65,7 +65,7 @@ enum Command {
     Optimise(optimise::OptimiseArgs),
     /// Rebuild report.html, the one-page summary, from a finished output directory.
     Report(report::ReportArgs),
-    /// One vehicle run: metrics.json (every metric), timeseries.csv, acceleration plots.
+    /// One vehicle run: metrics.json (every metric); with --timeseries timeseries.csv and plots.
     Simulate(simulate::SimulateArgs),
     /// Sobol' global sensitivity analysis: indices, ranking and top-k selection (Fig. 9).
     Sensitivity(sensitivity::SensitivityArgs),

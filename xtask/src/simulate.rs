@@ -5,11 +5,19 @@
 //!   ISO 2631, wear and noise per tyre, stress per gearbox bushing set, the totals of Eqs.
 //!   33–36), the limits (`monorail_vehicle::RunSummary`: per tyre contact loss, peak and
 //!   r.m.s. radial load, peak deflection and rating; per air spring static shear and stroke
-//!   range; stops touched), the load case, the run's settings, work counters and wall time;
+//!   range; stops touched), the load case, the run's settings, work counters and wall time.
+//!
+//! By default the metrics accumulate as the run goes (`monorail_vehicle::metrics::run_streamed`)
+//! and the record is not kept, so memory does not grow with `--duration-s`; the results equal
+//! the whole-record evaluation bit for bit for a run recording less than 60 s (two 30 s
+//! blocks), and beyond differ only in the blockwise ISO 2631 r.m.s., noise level and
+//! radial-load standard deviation (docs/vehicle.md, "Metrics of a long run"). With
+//! `--timeseries` the whole record is kept and also written:
 //! - `timeseries.csv`: the car-body floor accelerations at the three sensor points (m/s²), the
 //!   gearbox-set and air-spring forces and every tyre's radial force (N), one row per sample;
 //! - `acceleration_lateral.svg`, `acceleration_vertical.svg`: the accelerations over time;
-//! - `spectrum_lateral.svg`, `spectrum_vertical.svg`: their Welch power spectral densities.
+//! - `spectrum_lateral.svg`, `spectrum_vertical.svg`: their Welch power spectral densities;
+//! - on a route, `curving.csv` and the plots along it.
 //!
 //! With the default flags a file's own run options and irregularity seed are used, so
 //! `simulate --vehicle OUT/best_vehicle.toml` reproduces what `optimise` reported.
@@ -58,6 +66,11 @@ pub(crate) struct SimulateArgs {
     /// Only warnings on stderr.
     #[arg(long)]
     quiet: bool,
+    /// Keep the whole record and write it (timeseries.csv, the acceleration plots and
+    /// spectra; curving.csv and its plots on a route). Without it the metrics accumulate as
+    /// the run goes and memory does not grow with --duration-s.
+    #[arg(long)]
+    timeseries: bool,
 }
 
 /// `metrics.json`.
@@ -74,6 +87,8 @@ struct MetricsFile<'a> {
     output_rate_hz: f64,
     samples: usize,
     integration_steps: u64,
+    /// `"whole record"` (with `--timeseries`) or `"accumulated during the run"`.
+    metrics_from: &'static str,
     sensor_names: [&'static str; 3],
     tyre_names: Vec<String>,
     component_names: Vec<String>,
@@ -230,17 +245,18 @@ pub(crate) fn run(args: SimulateArgs) -> anyhow::Result<()> {
             .map_or("--duration-s".to_owned(), |p| format!("--duration-s or {}", p.display()));
         input_error(format!("{source}: {message}"))
     })?;
-    let mut estimate = crate::limits::vehicle_runs(
-        &description,
-        1.0,
-        1,
-        "--duration-s (or run.duration_s), raise run.step_s, or lower --speed-kmh",
-    );
-    // timeseries.csv is built in memory: about 100 columns of text per recorded sample.
-    estimate.memory_bytes += (description.run.duration_s - description.run.transient_s)
-        * description.run.output_rate_hz
-        * 100.0
-        * crate::limits::BYTES_PER_CSV_VALUE;
+    let knobs = "--duration-s (or run.duration_s), raise run.step_s, or lower --speed-kmh";
+    let estimate = if args.timeseries {
+        let mut estimate = crate::limits::vehicle_runs(&description, 1.0, 1, knobs);
+        // timeseries.csv is built in memory: about 100 columns of text per recorded sample.
+        estimate.memory_bytes += (description.run.duration_s - description.run.transient_s)
+            * description.run.output_rate_hz
+            * 100.0
+            * crate::limits::BYTES_PER_CSV_VALUE;
+        estimate
+    } else {
+        crate::limits::streamed_vehicle_run(&description, &format!("{knobs}, or drop --timeseries"))
+    };
     crate::limits::check("simulate", &estimate)?;
     let _lock = crate::output::lock_output_dir(&args.out, "--out")?;
     let vehicle_name = vehicle_path
@@ -262,19 +278,36 @@ pub(crate) fn run(args: SimulateArgs) -> anyhow::Result<()> {
     let tyre_names: Vec<String> = model.tyres().iter().map(|t| t.name.clone()).collect();
     let component_names: Vec<String> =
         model.gearbox_sets().iter().map(|c| c.name.clone()).collect();
-    let output = model.run().map_err(|err| explain_run_error(&description, &vehicle_name, err))?;
-    let run_s = t.elapsed().as_secs_f64();
-    let t = Instant::now();
-    let report =
-        monorail_vehicle::metrics::performance_report(&output, &MetricsConfig::project_default())
-            .map_err(|err| input_error(format!("{vehicle_name}: evaluating the metrics: {err}")))?;
-    let summary = RunSummary::from_run(&output);
-    let metrics_s = t.elapsed().as_secs_f64();
+    let metrics_config = MetricsConfig::project_default();
+    let metrics_error = |err| input_error(format!("{vehicle_name}: evaluating the metrics: {err}"));
+    let (output, report, summary, run_s, metrics_s) = if args.timeseries {
+        let output =
+            model.run().map_err(|err| explain_run_error(&description, &vehicle_name, err))?;
+        let run_s = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let report = monorail_vehicle::metrics::performance_report(&output, &metrics_config)
+            .map_err(metrics_error)?;
+        let summary = RunSummary::from_run(&output);
+        (output, report, summary, run_s, t.elapsed().as_secs_f64())
+    } else {
+        // The metrics are computed during the run: its time includes theirs.
+        let streamed = monorail_vehicle::metrics::run_streamed(&mut model, &metrics_config)
+            .map_err(|err| explain_run_error(&description, &vehicle_name, err))?;
+        let report = streamed.report.map_err(metrics_error)?;
+        tracing::debug!(
+            "simulate: kept at most {} values instead of the record",
+            streamed.peak_kept_values
+        );
+        (streamed.output, report, streamed.summary, t.elapsed().as_secs_f64(), 0.0)
+    };
+    let samples = output.stats.samples;
 
-    write_timeseries(&args.out.join("timeseries.csv"), &output, &tyre_names)?;
-    write_plots(&args.out, &output)?;
-    if let Some((_, s)) = &scenario {
-        write_curving(&args.out, &output, s)?;
+    if args.timeseries {
+        write_timeseries(&args.out.join("timeseries.csv"), &output, &tyre_names)?;
+        write_plots(&args.out, &output)?;
+        if let Some((_, s)) = &scenario {
+            write_curving(&args.out, &output, s)?;
+        }
     }
     let file = MetricsFile {
         schema_version: 2,
@@ -285,8 +318,9 @@ pub(crate) fn run(args: SimulateArgs) -> anyhow::Result<()> {
         irregularity_seed: description.irregularity.seed,
         load_case: output.load_case.name(),
         output_rate_hz: output.output_rate_hz,
-        samples: output.time_s.len(),
+        samples,
         integration_steps: output.stats.steps,
+        metrics_from: if args.timeseries { "whole record" } else { "accumulated during the run" },
         sensor_names: monorail_vehicle::SENSOR_NAMES,
         tyre_names,
         component_names,

@@ -131,6 +131,7 @@ fn simulate_on_best_vehicle_reproduces_the_reported_metrics() {
     let out = reference();
     let dir = out.parent().unwrap().join("resimulate");
     let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(out.parent().unwrap().join("resimulate-kept"));
     let best = out.join("best_vehicle.toml");
     let sim = xtask(
         out.parent().unwrap(),
@@ -148,6 +149,28 @@ fn simulate_on_best_vehicle_reproduces_the_reported_metrics() {
     assert_eq!(perf["totals"]["wear_n_per_m2"], after["wear_n_per_m2"]);
     assert_eq!(perf["totals"]["noise_db"], after["noise_db"]);
     assert_eq!(perf["totals"]["stress_pa"], after["stress_pa"]);
+    assert_eq!(metrics["metrics_from"], "accumulated during the run");
+    assert!(dir.join("report.html").exists());
+    assert!(!dir.join("timeseries.csv").exists(), "no record without --timeseries");
+    // With the record kept: the same metrics, computed from the whole record, and its files.
+    let kept = xtask(
+        out.parent().unwrap(),
+        &[
+            "simulate",
+            "--vehicle",
+            best.to_str().unwrap(),
+            "--out",
+            "resimulate-kept",
+            "--timeseries",
+            "--quiet",
+        ],
+    );
+    expect_success(&kept, "simulate --timeseries best_vehicle.toml");
+    let kept_dir = out.parent().unwrap().join("resimulate-kept");
+    let kept_metrics = read_json(&kept_dir.join("metrics.json"));
+    assert_eq!(kept_metrics["metrics_from"], "whole record");
+    assert_eq!(kept_metrics["performance"], metrics["performance"]);
+    assert_eq!(kept_metrics["limits"], metrics["limits"]);
     for file in [
         "timeseries.csv",
         "acceleration_lateral.svg",
@@ -155,7 +178,7 @@ fn simulate_on_best_vehicle_reproduces_the_reported_metrics() {
         "spectrum_lateral.svg",
         "report.html",
     ] {
-        assert!(dir.join(file).exists(), "{file}");
+        assert!(kept_dir.join(file).exists(), "{file}");
     }
 }
 
