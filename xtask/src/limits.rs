@@ -354,10 +354,14 @@ mod tests {
         assert!(streamed.memory_bytes > 0.3 * GIB, "{}", human_bytes(streamed.memory_bytes));
         assert!(check_against("simulate", &streamed, &Limits::default()).is_ok());
         assert_eq!(streamed.work, kept.work, "the same integration steps");
-        // The work limit still bounds it: 10⁹ simulated seconds are refused.
+        // 10⁹ simulated seconds are still refused: by the guideway's memory, and with memory
+        // to spare by the work limit.
         description.run.duration_s = 1e9;
         let endless = streamed_vehicle_run(&description, "--duration-s");
         let err = check_against("simulate", &endless, &Limits::default()).unwrap_err();
+        assert!(format!("{err:#}").contains("--max-memory-gib"), "{err:#}");
+        let roomy = Limits { max_memory_bytes: f64::MAX, ..Limits::default() };
+        let err = check_against("simulate", &endless, &roomy).unwrap_err();
         assert!(format!("{err:#}").contains("--max-work"), "{err:#}");
         // The memory of the streamed state does not grow with the recorded duration.
         let mut short = monorail_vehicle::VehicleDescription::safege_default();

@@ -217,7 +217,20 @@ fn vehicle_cases(dir: &Path) -> Vec<Case> {
         case("max-input-neg", 2, "--max-input-mib", &sim(&["--max-input-mib", "-1"])),
         // Simulate: flags.
         case("sim-duration-1e9", 2, "--max-memory-gib", &sim(&["--duration-s", "1e9"])),
-        case("sim-duration-hour", 2, "--max-memory-gib", &sim(&["--duration-s", "3600"])),
+        // An hour with its record kept is refused on memory; without it, it is bounded by
+        // its work (here a tiny --max-work refuses it), not by a record it does not keep.
+        case(
+            "sim-duration-hour",
+            2,
+            "--max-memory-gib",
+            &sim(&["--duration-s", "3600", "--timeseries"]),
+        ),
+        case(
+            "sim-duration-hour-streamed",
+            2,
+            "--max-work",
+            &sim(&["--duration-s", "3600", "--max-work", "1e5"]),
+        ),
         case("sim-speed-1e6", 2, "--max-memory-gib", &sim(&["--speed-kmh", "1e6"])),
         case("sim-speed-zero", 2, "--speed-kmh", &sim(&["--speed-kmh", "0"])),
         case("sim-speed-nan", 2, "--speed-kmh", &sim(&["--speed-kmh", "nan"])),
