@@ -29,7 +29,7 @@ use monorail_anneal as anneal;
 use monorail_metrics::MetricsConfig;
 use monorail_vehicle::{ParamId, ParameterCatalogue, VehicleDescription, correction_factor};
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use monorail_study::calibration::{
     Calibration, FreeParameter, GoodnessOfFit, Identifiability, goodness, identifiability,
@@ -39,7 +39,9 @@ use monorail_study::calibration::{
 use crate::{
     output::{input_error, write_atomic, write_json},
     pipeline::{
-        self, input,
+        self,
+        backend::{BackendArgs, ProblemRows, ScatteredProblem, Session},
+        input,
         measurements::{self, Axis, Measurement, Point},
         progress::Progress,
         vehicle::{check_record_length, corrected, kmh_to_m_per_s, simulate_report},
@@ -102,6 +104,41 @@ pub(crate) struct CalibrateArgs {
     /// Synthetic data: seed of the noise.
     #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
     noise_seed: u64,
+    /// Where the annealing's batches run (threads, or the ranks of an MPI job).
+    #[command(flatten)]
+    backend: BackendArgs,
+}
+
+/// What every rank of `--backend mpi` builds the calibration from (JSON; floats round-trip).
+#[derive(Debug, Serialize, Deserialize)]
+struct CalibrationSpec {
+    /// The base vehicle (duration override applied), as TOML.
+    vehicle_toml: String,
+    /// The free parameters: catalogue name, x_min, x_max.
+    parameters: Vec<(String, f64, f64)>,
+    /// The measurement file's text.
+    measurements_csv: String,
+}
+
+impl CalibrationSpec {
+    /// A worker's model: the calibration built from `bytes`, as rows.
+    fn build_rows(bytes: &[u8]) -> anyhow::Result<ProblemRows<Box<Calibration>>> {
+        let spec: CalibrationSpec = serde_json::from_slice(bytes)
+            .map_err(|err| anyhow::anyhow!("the shared configuration: {err}"))?;
+        let base = VehicleDescription::from_toml_str(&spec.vehicle_toml)
+            .map_err(|err| anyhow::anyhow!("the shared vehicle: {err}"))?;
+        let parameters = spec
+            .parameters
+            .iter()
+            .map(|(name, x_min, x_max)| {
+                let id: ParamId = name.parse()?;
+                Ok(FreeParameter { id, x_min: *x_min, x_max: *x_max })
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        let measurements = measurements::parse(&spec.measurements_csv)
+            .map_err(|err| anyhow::anyhow!("the shared measurements: {err}"))?;
+        Ok(ProblemRows(Box::new(Calibration::new(base, parameters, measurements)?)))
+    }
 }
 
 /// Validated parameter names → ids and their catalogue ranges; problems are input errors
@@ -232,6 +269,10 @@ fn check_size(
 
 /// Runs `cargo xtask calibrate`.
 pub(crate) fn run(args: CalibrateArgs) -> anyhow::Result<()> {
+    let session = Session::start(&args.backend)?;
+    if session.is_worker() {
+        return session.serve(args.threads, CalibrationSpec::build_rows);
+    }
     let progress = Progress::init(args.quiet);
     let started = Instant::now();
     let catalogue = input::load_catalogue(args.catalogue.as_deref())?;
@@ -285,11 +326,24 @@ pub(crate) fn run(args: CalibrateArgs) -> anyhow::Result<()> {
         args.starts,
         args.budget
     );
-    let (before, report, after) = pool.install(|| -> anyhow::Result<_> {
+    let vehicle_toml = base.to_toml_string();
+    anyhow::ensure!(
+        VehicleDescription::from_toml_str(&vehicle_toml).ok().as_ref() == Some(&base),
+        "invariant: the vehicle description round-trips through TOML"
+    );
+    let spec = serde_json::to_vec(&CalibrationSpec {
+        vehicle_toml,
+        parameters: params.iter().map(|p| (p.id.to_string(), p.x_min, p.x_max)).collect(),
+        measurements_csv: text.clone(),
+    })?;
+    let bar = progress.bar(args.budget, "calibrating");
+    let (before, report, after) = session.run(&spec, String::new, &pool, |dispatcher| {
         let before = model.reports(&vec![0.0; dim]).context("running the uncalibrated vehicle")?;
-        let bar = progress.bar(args.budget, "calibrating");
         let mut watch = Watch { bar: bar.clone(), n_invalid: 0 };
-        let report = anneal::minimise(&model, &config, &mut watch).context("calibration failed")?;
+        // The annealing's batches on the backend; the single runs on this process.
+        let problem = ScatteredProblem::new(&model, dispatcher);
+        let report =
+            anneal::minimise(&problem, &config, &mut watch).context("calibration failed")?;
         bar.finish_with_message(format!("best misfit {:.4}", report.best_value));
         let after = model.reports(&report.best_x).context("running the calibrated vehicle")?;
         Ok((before, report, after))

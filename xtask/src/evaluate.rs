@@ -30,7 +30,11 @@ use serde::Serialize;
 use crate::{
     optimise::prepare_inputs,
     output::{input_error, write_atomic},
-    pipeline::{self, config::PresetArg},
+    pipeline::{
+        self,
+        backend::{Backend, BackendArgs, Scored, Session, VehicleSpec},
+        config::PresetArg,
+    },
 };
 
 /// Flags of `cargo xtask evaluate`.
@@ -58,6 +62,9 @@ pub(crate) struct EvaluateArgs {
     /// input line, flushed), for an optimiser that drives this process interactively.
     #[arg(long, conflicts_with_all = ["input", "out", "format"])]
     stream: bool,
+    /// Where the vectors run (threads, or the ranks of an MPI job).
+    #[command(flatten)]
+    backend: BackendArgs,
 }
 
 /// How the vectors are written.
@@ -226,6 +233,16 @@ fn margins(
 
 /// Runs `cargo xtask evaluate`.
 pub(crate) fn run(args: EvaluateArgs) -> anyhow::Result<()> {
+    let session = Session::start(&args.backend)?;
+    if session.is_worker() {
+        return session.serve(args.threads, VehicleSpec::build_rows);
+    }
+    if args.stream && args.backend.backend == Backend::Mpi {
+        return Err(input_error(
+            "--stream with --backend mpi: a stream answers one vector at a time, so there is \
+             no batch to spread over ranks; use --backend threads",
+        ));
+    }
     let context = prepare_inputs(args.config.as_deref(), args.preset, None)?;
     let config = &context.config;
     let names: Vec<String> = context.parameters.iter().map(|p| p.name.clone()).collect();
@@ -262,17 +279,21 @@ pub(crate) fn run(args: EvaluateArgs) -> anyhow::Result<()> {
         ),
     )?;
     let (pool, _) = pipeline::thread_pool(args.threads)?;
-    let results = pool.install(|| -> anyhow::Result<Vec<Evaluated>> {
+    let spec = VehicleSpec {
+        config: config.clone(),
+        vehicle_toml: context.vehicle_toml.clone(),
+        names: names.clone(),
+        track_seeds: context.track_seeds.clone(),
+    }
+    .to_bytes()?;
+    let results = session.run(&spec, String::new, &pool, |dispatcher| {
         let model =
             VehicleObjective::from_config(base, config, &names, context.track_seeds.clone())?;
         if args.stream {
             return stream(&model, &names, &bounds, limits).map(|()| Vec::new());
         }
-        Ok(vectors
-            .par_iter()
-            .enumerate()
-            .map(|(index, (_, x))| evaluate_one(&model, &names, index, x, limits))
-            .collect())
+        let xs: Vec<&[f64]> = vectors.iter().map(|(_, x)| x.as_slice()).collect();
+        Ok(evaluate_all(&Scored::new(&model, dispatcher), &model, &names, &xs, limits))
     })?;
     if args.stream {
         return Ok(());
@@ -339,6 +360,62 @@ fn evaluate_one(
     x: &[f64],
     limits: DeflectionLimits,
 ) -> Evaluated {
+    let out = static_part(model, names, index, x, limits);
+    if out.status != "ok" {
+        return out;
+    }
+    finish(out, model.evaluate(x).map_err(|err| err.to_string()))
+}
+
+/// Evaluates every vector: the static deflections on this process, the objective of the
+/// vectors that pass them as one batch of `scored` (this pool, or the ranks of an MPI job);
+/// results in input order.
+fn evaluate_all<M: ScoredModel>(
+    scored: &M,
+    model: &VehicleObjective,
+    names: &[String],
+    xs: &[&[f64]],
+    limits: DeflectionLimits,
+) -> Vec<Evaluated> {
+    let mut outs: Vec<Evaluated> = xs
+        .par_iter()
+        .enumerate()
+        .map(|(index, x)| static_part(model, names, index, x, limits))
+        .collect();
+    let pending: Vec<usize> = (0..outs.len()).filter(|&i| outs[i].status == "ok").collect();
+    let rows: Vec<Vec<f64>> = pending.iter().map(|&i| xs[i].to_vec()).collect();
+    let scores = scored.evaluate_rows(&rows, false, &|| ());
+    for (i, result) in pending.into_iter().zip(scores) {
+        let out = std::mem::replace(&mut outs[i], Evaluated::empty(i));
+        outs[i] = finish(out, result);
+    }
+    outs
+}
+
+impl Evaluated {
+    /// A placeholder line.
+    fn empty(index: usize) -> Self {
+        Evaluated {
+            index,
+            x: serde_json::Map::new(),
+            status: "ok",
+            ob: None,
+            g: None,
+            constraint_margins: serde_json::Map::new(),
+            error: None,
+        }
+    }
+}
+
+/// The line of `x` with the static-deflection margins of the active limits (status `ok`, or
+/// `failed` when they cannot be computed: then the objective is not evaluated).
+fn static_part(
+    model: &VehicleObjective,
+    names: &[String],
+    index: usize,
+    x: &[f64],
+    limits: DeflectionLimits,
+) -> Evaluated {
     let named: serde_json::Map<String, serde_json::Value> = names
         .iter()
         .zip(x)
@@ -364,7 +441,15 @@ fn evaluate_one(
             }
         }
     }
-    match model.evaluate(x) {
+    out
+}
+
+/// The line `out` (from [`static_part`]) completed with the objective's `result`.
+fn finish(
+    mut out: Evaluated,
+    result: Result<monorail_study::evaluations::Scores, String>,
+) -> Evaluated {
+    match result {
         Ok(scores) => {
             out.ob = Some(scores.ob);
             out.g = Some(scores.g);
@@ -379,7 +464,7 @@ fn evaluate_one(
         }
         Err(err) => {
             out.status = "failed";
-            out.error = Some(err.to_string());
+            out.error = Some(err);
         }
     }
     out

@@ -19,6 +19,8 @@ use std::{
 static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
 /// Whether the running command handles the flag itself (see [`checkpointing`]).
 static CLAIMED: AtomicBool = AtomicBool::new(false);
+/// Whether the first signal goes unreported (an MPI worker rank, see [`serving`]).
+static SILENT: AtomicBool = AtomicBool::new(false);
 
 /// Exit code of a run ended by a signal: 128 + SIGINT, the shell's convention.
 pub(crate) const EXIT_CODE: u8 = 130;
@@ -46,6 +48,9 @@ pub(crate) fn install(command: &'static str) {
         while !flag.load(Ordering::SeqCst) {
             std::thread::sleep(Duration::from_millis(50));
         }
+        if SILENT.load(Ordering::SeqCst) {
+            return;
+        }
         if CLAIMED.load(Ordering::SeqCst) {
             eprintln!(
                 "{command}: interrupted; finishing the current batch and writing its \
@@ -70,4 +75,13 @@ pub(crate) fn install(command: &'static str) {
 pub(crate) fn checkpointing() -> Arc<AtomicBool> {
     CLAIMED.store(true, Ordering::SeqCst);
     FLAG.get().cloned().unwrap_or_else(|| Arc::new(AtomicBool::new(false)))
+}
+
+/// Claims the flag for a worker rank of an MPI job, silently: the first signal neither ends it
+/// nor prints (rank 0, signalled too, finishes its batch with the workers' answers, writes its
+/// checkpoint and stops them); a second signal still ends it at once.
+#[cfg(feature = "mpi")]
+pub(crate) fn serving() {
+    SILENT.store(true, Ordering::SeqCst);
+    CLAIMED.store(true, Ordering::SeqCst);
 }

@@ -30,6 +30,7 @@ use crate::{
     output::{input_error, write_atomic, write_json},
     pipeline::{
         self,
+        backend::{BackendArgs, Scored, Session, VehicleSpec},
         checkpoint::{self, CheckpointWriter},
         config::{self, OptimiseConfig, PresetArg},
         driver::{
@@ -79,6 +80,9 @@ pub(crate) struct OptimiseArgs {
     /// No progress bars; only warnings on stderr.
     #[arg(long)]
     quiet: bool,
+    /// Where the batches run (threads, or the ranks of an MPI job).
+    #[command(flatten)]
+    backend: BackendArgs,
 }
 
 /// What a checkpoint must hold to rebuild the run without the original files.
@@ -206,6 +210,20 @@ fn interrupted_error(out: &Path, n_records: Option<usize>) -> anyhow::Error {
     ))
 }
 
+/// What to do after a rank failure: resume from the checkpoint in `out`, if there is one.
+fn resume_hint(out: &Path) -> String {
+    if out.join("checkpoint").join("meta.json").is_file() {
+        format!(
+            "the checkpoint in {} holds the evaluations up to its last save; continue with \
+             `optimise --resume {}` under any number of ranks (or --backend threads)",
+            out.join("checkpoint").display(),
+            out.display()
+        )
+    } else {
+        "no checkpoint was written yet".to_owned()
+    }
+}
+
 /// A fresh run into a directory that holds an unfinished run (a checkpoint but no result)
 /// would discard that run's work: refuse, and say what to do.
 fn refuse_unfinished(out: &Path) -> anyhow::Result<()> {
@@ -328,6 +346,10 @@ struct Timings {
 
 /// Runs `cargo xtask optimise`.
 pub(crate) fn run(args: OptimiseArgs) -> anyhow::Result<()> {
+    let session = Session::start(&args.backend)?;
+    if session.is_worker() {
+        return session.serve(args.threads, VehicleSpec::build_rows);
+    }
     let progress = Progress::init(args.quiet);
     let started = Instant::now();
     let (context, resume_meta) = match &args.resume {
@@ -371,14 +393,25 @@ pub(crate) fn run(args: OptimiseArgs) -> anyhow::Result<()> {
     // Records a resumed run took over from its checkpoint (not evaluated by this process).
     let mut n_resumed = 0usize;
 
-    let outcome = pool.install(|| -> anyhow::Result<(Outcome, VehicleObjective)> {
+    // Every rank builds the objective from this (with --backend mpi; rank 0 from the same).
+    let spec = VehicleSpec {
+        config: config.clone(),
+        vehicle_toml: context.vehicle_toml.clone(),
+        names: names.clone(),
+        track_seeds: context.track_seeds.clone(),
+    }
+    .to_bytes()?;
+    let failure_hint = || resume_hint(&out);
+    let n_ranks = session.n_ranks();
+    let outcome = session.run(&spec, failure_hint, &pool, |dispatcher| {
         let t = Instant::now();
         tracing::info!(
-            "baseline: {} track seed(s), {:.1} s at {:.1} km/h, {} threads",
+            "baseline: {} track seed(s), {:.1} s at {:.1} km/h, {} threads × {} rank(s)",
             context.track_seeds.len(),
             base.run.duration_s,
             base.run.speed_m_per_s * 3.6,
-            n_threads
+            n_threads,
+            n_ranks
         );
         let model = VehicleObjective::from_config(
             base.clone(),
@@ -386,6 +419,8 @@ pub(crate) fn run(args: OptimiseArgs) -> anyhow::Result<()> {
             &names,
             context.track_seeds.clone(),
         )?;
+        // Batches on the backend; single evaluations (the baseline) on this process.
+        let scored = Scored::new(&model, dispatcher);
         timings.baseline_s = t.elapsed().as_secs_f64();
         let b = &model.baselines()[0];
         tracing::info!(
@@ -437,7 +472,7 @@ pub(crate) fn run(args: OptimiseArgs) -> anyhow::Result<()> {
                         let t = Instant::now();
                         let (head, done) = records.split_at(records.len().min(1));
                         let (selection, sensitivity, sobol_records) = driver::select_checkpointed(
-                            &model,
+                            &scored,
                             &settings,
                             head,
                             done.to_vec(),
@@ -460,7 +495,7 @@ pub(crate) fn run(args: OptimiseArgs) -> anyhow::Result<()> {
                 // fresh run never destroys the last good one (see pipeline::checkpoint).
                 let mut writer = CheckpointWriter::staged(&out)?.with_stop_flag(Arc::clone(&stop));
                 writer.write_meta::<_, SensitivitySummary>(&context, None, None)?;
-                let mut records = vec![driver::baseline(&model, &settings)?];
+                let mut records = vec![driver::baseline(&scored, &settings)?];
                 if let Some(error) = &records[0].error {
                     tracing::warn!(
                         "the baseline vehicle is infeasible ({error}); the search looks for \
@@ -470,7 +505,7 @@ pub(crate) fn run(args: OptimiseArgs) -> anyhow::Result<()> {
                 }
                 writer.write(&records, None)?;
                 let (selection, sensitivity, sobol_records) = driver::select_checkpointed(
-                    &model,
+                    &scored,
                     &settings,
                     &records,
                     Vec::new(),
@@ -485,7 +520,7 @@ pub(crate) fn run(args: OptimiseArgs) -> anyhow::Result<()> {
             }
         };
         let t = Instant::now();
-        let outcome = driver::anneal_stage(&model, &settings, start, Some(&mut writer))?;
+        let outcome = driver::anneal_stage(&scored, &settings, start, Some(&mut writer))?;
         timings.annealing_s = t.elapsed().as_secs_f64();
         Ok((outcome, model))
     })?;
@@ -1294,6 +1329,8 @@ pub(crate) struct VehicleSensitivityArgs {
     pub(crate) out: PathBuf,
     /// Warnings only.
     pub(crate) quiet: bool,
+    /// Where the batches run.
+    pub(crate) backend: BackendArgs,
 }
 
 /// `cargo xtask sensitivity --vehicle`: the optimise pipeline's baseline and Sobol step alone
@@ -1302,18 +1339,13 @@ pub(crate) struct VehicleSensitivityArgs {
 /// `evaluations.csv` and `selection.toml` — a partial optimise configuration with the top-k
 /// names as a given selection — to `args.out`.
 pub(crate) fn run_sensitivity(args: VehicleSensitivityArgs) -> anyhow::Result<()> {
+    let session = Session::start(&args.backend)?;
+    if session.is_worker() {
+        return session.serve(args.threads, VehicleSpec::build_rows);
+    }
     let progress = Progress::init(args.quiet);
     let started = Instant::now();
-    let mut context = prepare(&OptimiseArgs {
-        config: args.config.clone(),
-        preset: args.preset,
-        threads: args.threads,
-        seed: args.seed,
-        resume: None,
-        stop_after_levels: None,
-        out: None,
-        quiet: args.quiet,
-    })?;
+    let mut context = prepare_inputs(args.config.as_deref(), args.preset, args.seed)?;
     let n_params = context.parameters.len();
     let selection = &mut context.config.selection;
     selection.method = config::SelectionMethod::Sobol;
@@ -1351,15 +1383,23 @@ pub(crate) fn run_sensitivity(args: VehicleSensitivityArgs) -> anyhow::Result<()
         stop_after_levels: None,
         progress: &bars,
     };
-    let (selected, summary, records) = pool.install(|| -> anyhow::Result<_> {
+    let spec = VehicleSpec {
+        config: unconstrained.clone(),
+        vehicle_toml: context.vehicle_toml.clone(),
+        names: names.clone(),
+        track_seeds: context.track_seeds.clone(),
+    }
+    .to_bytes()?;
+    let (selected, summary, records) = session.run(&spec, String::new, &pool, |dispatcher| {
         let model = VehicleObjective::from_config(
             base,
             &unconstrained,
             &names,
             context.track_seeds.clone(),
         )?;
-        let mut records = vec![driver::baseline(&model, &settings)?];
-        let (selected, summary, sobol_records) = driver::select(&model, &settings)?;
+        let scored = Scored::new(&model, dispatcher);
+        let mut records = vec![driver::baseline(&scored, &settings)?];
+        let (selected, summary, sobol_records) = driver::select(&scored, &settings)?;
         records.extend(sobol_records);
         Ok((selected, summary, records))
     })?;

@@ -103,6 +103,9 @@ pub(crate) struct SensitivityArgs {
     /// Output directory [default: out/sensitivity, with --vehicle out/sensitivity-vehicle].
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+    /// With --vehicle: where the batches run (threads, or the ranks of an MPI job).
+    #[command(flatten)]
+    backend: crate::pipeline::backend::BackendArgs,
 }
 
 /// Run options shared by every model: what the flags say, independent of the model.
@@ -138,7 +141,14 @@ pub(crate) fn run(args: SensitivityArgs) -> anyhow::Result<()> {
             threads: args.threads,
             out: args.out.unwrap_or_else(|| PathBuf::from("out/sensitivity-vehicle")),
             quiet: args.quiet,
+            backend: args.backend,
         });
+    }
+    if args.backend.backend != crate::pipeline::backend::Backend::Threads {
+        return Err(crate::output::input_error(
+            "--backend mpi: only with --vehicle (the analytic functions take microseconds per \
+             evaluation: distributing them gains nothing)",
+        ));
     }
     let out = args.out.unwrap_or_else(|| PathBuf::from("out/sensitivity"));
     let settings = Settings {

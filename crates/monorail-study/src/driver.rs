@@ -212,6 +212,30 @@ pub trait ScoredModel: Sync {
     fn constraint_names(&self) -> &[&'static str] {
         &[]
     }
+
+    /// Evaluates a batch of full correction vectors: [`ScoredModel::evaluate_feasible`] of
+    /// each row when `feasible_only`, [`ScoredModel::evaluate`] otherwise, errors as text, one
+    /// result per row in row order, calling `done` once per finished row. The driver hands
+    /// every batch here (Sobol rows, annealing trials). The default runs the rows in parallel
+    /// on the current rayon pool; override it to dispatch a batch elsewhere (other processes,
+    /// a cluster): the driver's results stay bit-identical as long as each row's result is
+    /// that of the row-wise method.
+    fn evaluate_rows(
+        &self,
+        rows: &[Vec<f64>],
+        feasible_only: bool,
+        done: &(dyn Fn() + Sync),
+    ) -> Vec<Result<Scores, String>> {
+        rows.par_iter()
+            .map(|x| {
+                let result =
+                    if feasible_only { self.evaluate_feasible(x) } else { self.evaluate(x) };
+                let result = result.map_err(|err| err.to_string());
+                done();
+                result
+            })
+            .collect()
+    }
 }
 
 /// Why scores with a negative (or unevaluated) margin are infeasible, in words.
@@ -358,23 +382,15 @@ pub struct Start {
     pub state: Option<OptimiserState>,
 }
 
-/// Evaluates rows of full x in parallel (current pool), in order, telling `progress` of each
-/// finished evaluation.
+/// Evaluates rows of full x with [`ScoredModel::evaluate_rows`] (by default in parallel on the
+/// current pool), in order, telling `progress` of each finished evaluation.
 fn evaluate_rows<M: ScoredModel>(
     model: &M,
     rows: &[Vec<f64>],
     progress: &dyn Progress,
     stage: Stage,
 ) -> Vec<Result<Scores, String>> {
-    let feasible_only = stage == Stage::Annealing;
-    rows.par_iter()
-        .map(|x| {
-            let result = if feasible_only { model.evaluate_feasible(x) } else { model.evaluate(x) };
-            let result = result.map_err(|err| err.to_string());
-            progress.advance(stage);
-            result
-        })
-        .collect()
+    model.evaluate_rows(rows, stage == Stage::Annealing, &|| progress.advance(stage))
 }
 
 /// A Sobol-step warning in words (`params`: the parameter names).

@@ -6,6 +6,7 @@
 //! The commands' own modules (`crate::optimise`, …) parse flags, orchestrate and write results;
 //! the numerics live in the library crates.
 
+pub(crate) mod backend;
 pub(crate) mod checkpoint;
 pub(crate) mod config;
 pub(crate) mod input;

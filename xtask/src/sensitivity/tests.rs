@@ -29,6 +29,10 @@ fn args(out: PathBuf) -> SensitivityArgs {
         second_order: false,
         drop_failed: false,
         out: Some(out),
+        backend: crate::pipeline::backend::BackendArgs {
+            backend: crate::pipeline::backend::Backend::Threads,
+            rank_timeout_s: 600.0,
+        },
     }
 }
 
