@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
 # End-to-end check of `--backend mpi` under a real MPI job (Open MPI's mpirun, 2 ranks): a
-# small optimise job (Sobol step and optimiser), `sensitivity --vehicle` and `evaluate` must
-# write byte for byte the files of the same jobs run on threads; a run stopped on 2 ranks must
-# resume on 1 rank to the same result; bad input on rank 0 must end every rank (exit code 2),
-# not hang. Needs an xtask built with `--features mpi`.
+# small optimise job (Sobol step and optimiser), `sensitivity --vehicle`, `evaluate` and
+# `calibrate` must write byte for byte the files of the same jobs run on threads; a run
+# stopped on 2 ranks must resume on 1 rank to the same result; bad input on rank 0 must end
+# every rank (exit code 2), not hang; a hung worker must be named with its evaluation, the job
+# aborted, and the checkpoint left must resume to the same result. Needs an xtask built with
+# `--features mpi`. About a minute on 2 cores.
 #
 # Usage: .ci/mpi_e2e.sh [XTASK_BINARY]   (default: $CARGO_TARGET_DIR or target, debug/xtask)
 set -euo pipefail
 cd "$(dirname "$0")/.."
+repo="$(pwd)"
 
 xtask="${1:-${CARGO_TARGET_DIR:-target}/debug/xtask}"
 xtask="$(realpath "$xtask")"
@@ -103,6 +106,19 @@ JSONL
 mpirun_2 evaluate --config tiny.toml --input vectors.jsonl --backend mpi --threads 1 \
     --out e_mpi.jsonl 2>>"$log"
 same e_threads.jsonl e_mpi.jsonl "evaluate output"
+
+echo "-- calibrate: threads vs mpirun -np 2 ($((SECONDS))s)"
+calibrate=(calibrate --measurements "$repo/fixtures/measurements.csv" --duration-s 7 --budget 16
+    --starts 4 --quiet)
+"$xtask" "${calibrate[@]}" --threads 2 --out c_threads >/dev/null 2>>"$log"
+mpirun_2 "${calibrate[@]}" --backend mpi --threads 1 --out c_mpi >/dev/null 2>>"$log"
+for f in fit.csv calibrated_vehicle.toml; do
+    same c_threads/$f c_mpi/$f "calibrate $f"
+done
+# calibration.json also records the threads and the wall time.
+grep -v '"threads"\|"wall_time_s"' c_threads/calibration.json > c_threads.json
+grep -v '"threads"\|"wall_time_s"' c_mpi/calibration.json > c_mpi.json
+same c_threads.json c_mpi.json "calibrate calibration.json (but threads and wall time)"
 
 echo "-- bad input under mpirun: every rank ends, exit code 2 ($((SECONDS))s)"
 set +e
