@@ -12,6 +12,8 @@
 # Usage: validation/mpi/scaling.sh [XTASK_BINARY]
 #   default binary: target/release/xtask, built first with
 #   cargo build -p xtask --release --features mpi
+# SCALING_SAMPLES, SCALING_EVALUATIONS and SCALING_DURATION_S (default 16, 400, 12) shrink the
+# job for a quick check of the script itself; the figures are taken with the defaults.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 root="$(pwd)"
@@ -30,34 +32,37 @@ if [[ "$(id -u)" == 0 ]]; then
 fi
 
 work="$(mktemp -d)"
-trap 'rm -rf "$work"' EXIT
+# The runs' stderr (warnings, MPI's messages) goes to a log, shown when a run fails.
+log="$work/stderr.log"
+trap 'status=$?; if [[ $status != 0 ]]; then tail -n 40 "$log" >&2; fi; rm -rf "$work"' EXIT
 cd "$work"
-cat > job.toml <<'TOML'
+cat > job.toml <<TOML
 preset = "quick_paper"
 seed = 11
 [simulation]
-duration_s = 12.0
+duration_s = ${SCALING_DURATION_S:-12.0}
 transient_s = 2.0
 [selection]
 method = "sobol"
-samples = 16
+samples = ${SCALING_SAMPLES:-16}
 top_k = 6
 [annealing]
 algorithm = "efficient"
 batch_size = 8
-max_evaluations = 400
+max_evaluations = ${SCALING_EVALUATIONS:-400}
 TOML
 
 # Wall time of a command, s (bash's own clock: no extra process in the timed section).
 timed() {
     local start end
     start=$EPOCHREALTIME
-    "$@" >/dev/null
+    "$@" >/dev/null 2>>"$log"
     end=$EPOCHREALTIME
     awk -v a="$start" -v b="$end" 'BEGIN { printf "%.3f", b - a }'
 }
 calc() { awk "BEGIN { printf \"%.6f\", $1 }"; }
 
+echo "job: $(tr '\n' ' ' < job.toml)"
 echo "load before: $(uptime)"
 echo "ranks,threads,wall_s,speedup,efficiency,result_identical" > "$out_csv"
 t_threads=$(timed "$xtask" optimise --config job.toml --threads 1 --out threads_1 --quiet)
