@@ -157,3 +157,27 @@ fn bad_calibrate_inputs() {
     );
     check("cal-missing", &[], &["calibrate", "--measurements", "none.csv"], &["none.csv"]);
 }
+
+#[test]
+fn bad_backend_flags() {
+    // Without the `mpi` feature the MPI backend is refused with the way to build it.
+    #[cfg(not(feature = "mpi"))]
+    check(
+        "backend-mpi",
+        &[],
+        &["optimise", "--backend", "mpi"],
+        &["--backend mpi", "--features mpi", "libopenmpi-dev", "mpirun"],
+    );
+    check(
+        "backend-timeout",
+        &[],
+        &["sensitivity", "--vehicle", "--rank-timeout-s", "-1"],
+        &["--rank-timeout-s", "-1"],
+    );
+    check(
+        "backend-analytic",
+        &[],
+        &["sensitivity", "--function", "ishigami", "--backend", "mpi"],
+        &["--backend mpi", "--vehicle"],
+    );
+}
