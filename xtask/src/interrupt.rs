@@ -19,7 +19,7 @@ use std::{
 static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
 /// Whether the running command handles the flag itself (see [`checkpointing`]).
 static CLAIMED: AtomicBool = AtomicBool::new(false);
-/// Whether the first signal goes unreported (an MPI worker rank, see [`serving`]).
+/// Whether the first signal goes unreported (an MPI worker rank, see `serving`).
 static SILENT: AtomicBool = AtomicBool::new(false);
 
 /// Exit code of a run ended by a signal: 128 + SIGINT, the shell's convention.
