@@ -182,11 +182,23 @@ impl Session {
             #[cfg(feature = "mpi")]
             Kind::Mpi { transport, settled, settings } => {
                 settled.set(true);
-                match root_on(transport, settings, config, |d| pool.install(|| job(d))) {
-                    Ok(result) => result,
-                    Err(failure) => {
+                // A panic on rank 0 must abort the job too: finalising MPI would wait for the
+                // workers, which wait for rank 0.
+                let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    root_on(transport, settings, config, |d| pool.install(|| job(d)))
+                }));
+                match outcome {
+                    Ok(Ok(result)) => result,
+                    Ok(Err(failure)) => {
                         let hint = hint();
                         eprintln!("error: {}", failure_message(&failure, &hint));
+                        transport.abort(ABORT_CODE)
+                    }
+                    Err(_) => {
+                        eprintln!(
+                            "error: --backend mpi: rank 0 panicked (message above); the MPI job \
+                             is aborted"
+                        );
                         transport.abort(ABORT_CODE)
                     }
                 }
