@@ -137,7 +137,7 @@ echo "-- a hung worker: named, the job aborted, its checkpoint resumed on thread
 # --rank-timeout-s, name it and the evaluation, abort the MPI job and leave the checkpoint.
 set +e
 mpirun_2 optimise --config tiny.toml --backend mpi --threads 1 --out hung --quiet \
-    --rank-timeout-s 2 >/dev/null 2>hung.err &
+    --rank-timeout-s 5 >/dev/null 2>hung.err &
 job=$!
 set -e
 worker=""
