@@ -456,14 +456,32 @@ fn check_record(
             return Err(("x", format!("x[{j}] = {x} is outside [{lo}, {hi}]")));
         }
     }
+    let finite = |scores: &monorail_study::evaluations::Scores| {
+        scores.ob.is_finite() && scores.g.iter().all(|g| g.is_finite())
+    };
     match (&record.scores, &record.error) {
         (Some(scores), None) => {
-            if !(scores.ob.is_finite() && scores.g.iter().all(|g| g.is_finite())) {
+            if !finite(scores) {
                 return Err(("scores", "non-finite score".to_owned()));
             }
         }
         (None, Some(_)) => {}
-        _ => return Err(("scores", "a record holds either scores or an error".to_owned())),
+        // An infeasible point: its finished run's scores, and why it is rejected (a margin
+        // below zero or undecided).
+        (Some(scores), Some(_)) => {
+            let violated = scores.margins.is_some_and(|m| m.iter().any(|m| m.is_nan() || *m < 0.0));
+            if !(finite(scores) && violated) {
+                return Err((
+                    "scores",
+                    "a record with scores and an error must be infeasible: finite scores and a \
+                     violated margin"
+                        .to_owned(),
+                ));
+            }
+        }
+        (None, None) => {
+            return Err(("scores", "a record holds scores, an error or both".to_owned()));
+        }
     }
     let order = |s: Stage| match s {
         Stage::Baseline => 0,
@@ -490,5 +508,56 @@ impl monorail_study::driver::CheckpointSink for CheckpointWriter {
 
     fn stop_requested(&self) -> bool {
         CheckpointWriter::stop_requested(self)
+    }
+}
+
+#[cfg(test)]
+mod record_tests {
+    use monorail_study::evaluations::{EvaluationRecord, N_CONSTRAINTS, Scores, Stage};
+
+    use super::check_record;
+
+    fn record(scores: Option<Scores>, error: Option<&str>) -> EvaluationRecord {
+        EvaluationRecord {
+            stage: Stage::Annealing,
+            x: vec![0.1, -0.2],
+            scores,
+            error: error.map(str::to_owned),
+        }
+    }
+
+    fn scores(margin: f64) -> Scores {
+        let mut margins = [0.5; N_CONSTRAINTS];
+        margins[2] = margin;
+        Scores { g: [0.9, 1.1, 0.6, 1.3], ob: 1.05, margins: Some(margins) }
+    }
+
+    /// An infeasible evaluation is recorded with its scores and the reason it is rejected; a
+    /// checkpoint holding one must load (the default duty cycle records many).
+    #[test]
+    fn infeasible_records_pass_and_inconsistent_ones_are_refused() {
+        let bounds = [(-0.5, 0.5), (-0.5, 0.5)];
+        let baseline = EvaluationRecord {
+            stage: Stage::Baseline,
+            x: vec![0.0, 0.0],
+            scores: Some(scores(0.1)),
+            error: None,
+        };
+        let ok = |r: &EvaluationRecord| check_record(r, 1, Some(&baseline), &bounds);
+        assert_eq!(ok(&record(Some(scores(0.1)), None)), Ok(()));
+        assert_eq!(ok(&record(None, Some("diverged"))), Ok(()));
+        let infeasible = record(Some(scores(-0.107)), Some("outside the constraints: x"));
+        assert_eq!(ok(&infeasible), Ok(()));
+        let undecided = record(Some(scores(f64::NAN)), Some("outside the constraints: x"));
+        assert_eq!(ok(&undecided), Ok(()));
+        // Scores and an error, yet every margin satisfied: edited.
+        let forged = record(Some(scores(0.2)), Some("outside the constraints: x"));
+        assert_eq!(ok(&forged).map_err(|e| e.0), Err("scores"));
+        let unconstrained = record(Some(Scores::new([1.0; 4], 1.0)), Some("outside"));
+        assert_eq!(ok(&unconstrained).map_err(|e| e.0), Err("scores"));
+        assert_eq!(ok(&record(None, None)).map_err(|e| e.0), Err("scores"));
+        let mut non_finite = scores(-0.1);
+        non_finite.ob = f64::INFINITY;
+        assert_eq!(ok(&record(Some(non_finite), Some("x"))).map_err(|e| e.0), Err("scores"));
     }
 }
