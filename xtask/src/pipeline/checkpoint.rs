@@ -532,6 +532,36 @@ mod record_tests {
         Scores { g: [0.9, 1.1, 0.6, 1.3], ob: 1.05, margins: Some(margins) }
     }
 
+    /// Written by the checkpoint writer and read back through `read_state` (chunks, digest,
+    /// every record checked): a run with infeasible evaluations resumes.
+    #[test]
+    fn a_checkpoint_with_infeasible_records_reads_back() {
+        let dir = std::env::temp_dir().join(format!("monorail-ckpt-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let bounds = [(-0.5, 0.5), (-0.5, 0.5)];
+        let records = vec![
+            EvaluationRecord {
+                stage: Stage::Baseline,
+                x: vec![0.0, 0.0],
+                scores: Some(scores(0.1)),
+                error: None,
+            },
+            record(Some(scores(-0.107)), Some("outside the constraints: wheel_peak_load")),
+            record(None, Some("diverged")),
+            record(Some(scores(0.3)), None),
+        ];
+        let mut writer = super::CheckpointWriter::new(&dir);
+        writer.write(&records[..2], None).unwrap();
+        writer.write(&records, None).unwrap();
+        let (state, read, _) = super::read_state(&dir, &bounds).expect("reads back");
+        assert_eq!((state.n_chunks, state.n_records), (2, 4));
+        assert_eq!(read.len(), 4);
+        assert_eq!(read[1].error.as_deref(), Some("outside the constraints: wheel_peak_load"));
+        assert_eq!(read[1].scores.as_ref().map(|s| s.ob), Some(1.05));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
     /// An infeasible evaluation is recorded with its scores and the reason it is rejected; a
     /// checkpoint holding one must load (the default duty cycle records many).
     #[test]
