@@ -20,7 +20,8 @@ defaults there):
     the box from the seed, population doubled at each restart).
 A counting wrapper stops the Python optimisers at the budget exactly (an evaluation past it
 raises), so every method is judged on the same number of function values. Prints one JSON object
-(final best, evaluations to the target, best-so-far curve per run) and a Markdown table on
+(final best, evaluations to the target from the full curve, and the best-so-far curve per
+run at 20 points per decade) and a Markdown table on
 stderr. `--plot JSON SVG` draws the median gap to the minimum against evaluations, one panel per
 case (standard library only). CI never runs this script; its JSON output is committed.
 """
@@ -111,6 +112,21 @@ def run_python(method, f, dim, half_width, seed, budget):
     return counted.best, counted.n, time.perf_counter() - t0, counted.curve
 
 
+def thin(curve, budget):
+    """The best-so-far curve at 20 points per decade of evaluations: for each grid point the
+    last improvement at or before it (what the median curves read), plus the final one."""
+    grid = sorted({int(round(10 ** (e / 20))) for e in range(0, 200) if 10 ** (e / 20) <= budget})
+    kept, i = [], 0
+    for g in grid:
+        while i + 1 < len(curve) and curve[i + 1][0] <= g:
+            i += 1
+        if curve and curve[i][0] <= g and (not kept or kept[-1] != curve[i]):
+            kept.append(curve[i])
+    if curve and (not kept or kept[-1] != curve[-1]):
+        kept.append(curve[-1])
+    return kept
+
+
 def evaluations_to(curve, threshold):
     return next((n for n, v in curve if v <= threshold), None)
 
@@ -133,7 +149,7 @@ def measure(args):
                 case["runs"][method].append({
                     "seed": seed, "best": best, "evaluations": n, "wall_s": wall,
                     "evaluations_to_target": evaluations_to(curve, minimum + target),
-                    "curve": curve})
+                    "curve": thin(curve, budget)})
                 print(f"{name}-{dim} {method} seed {seed}: gap {best - minimum:.3e} "
                       f"({n} evaluations)", file=sys.stderr)
         out["cases"].append(case)
@@ -161,7 +177,8 @@ def table(data):
 
 
 def median_curve(runs, minimum, grid):
-    """Median over runs of the best-so-far gap at each grid point (∞ before a first value)."""
+    """Median over runs of the best-so-far gap at each grid point (∞ before a first value).
+    The grid is the one `thin` keeps, so thinned curves give the same medians as full ones."""
     medians = []
     for g in grid:
         values = []
