@@ -16,8 +16,12 @@ The model (docs/validation.md):
   laws are written out here from their exported description, and Exudyn supplies the
   rigid-body equations, the numerical linearisation and the eigenvalue solver.
 
-Writes OUT_DIR/modes.json (every oscillatory mode and the car-body modes) and
-OUT_DIR/report.md (the comparison with our modes from the export).
+Time domain: the exported free response (a velocity kick) and the rail-excited responses (a
+prescribed profile on one surface, in the same closed form as ours, entering each linearised
+tyre through its exported rail Jacobian) are integrated with RK44 at our step.
+
+Writes OUT_DIR/modes.json (every oscillatory mode, the car-body modes and the time responses)
+and OUT_DIR/report.md (the comparison with our results from the export).
 """
 
 import json
@@ -146,9 +150,13 @@ class Vehicle:
                 t["spin_state"],
                 np.array(t["wheel_centre"]["position_m"]),
                 np.array(model["bodies"][self.index[t["carrier"]]]["rotation"]),
+                t["surface"],
+                np.array(t["rail_jacobian"]),
             )
             for t in tyres
         ]
+        # Prescribed profiles per surface name (rail_response sets them).
+        self.profiles = {}
         mbs.Assemble()
 
     # -- kinematics ---------------------------------------------------------------------------
@@ -241,8 +249,8 @@ class Vehicle:
         push = max(0.0, characteristic(law["stiffness_n_per_m"], s) + law["damping_n_s_per_m"] * rate)
         return -push * a, np.zeros(3), pj
 
-    def forces(self, q, q_t):
-        """Generalised forces of all elements on the body and spin coordinates."""
+    def forces(self, q, q_t, t=0.0):
+        """Generalised forces of all elements on the body and spin coordinates at time t."""
         q = np.asarray(q)
         q_t = np.asarray(q_t)
         states = self.body_state(q, q_t)
@@ -275,7 +283,8 @@ class Vehicle:
             apply(mj[4], f, m, p)
             apply(mi[4], -f, -m, p)
         spins = q_t[6 * self.n_bodies :]
-        for k, (body, local, load0, jac, spin_state, c0, r_carrier0) in enumerate(self.tyre_data):
+        speed = self.model["speed_m_per_s"]
+        for k, (body, local, load0, jac, spin_state, c0, r_carrier0, surface, rail_jac) in enumerate(self.tyre_data):
             p, rot, v, w, _ = states[body]
             arm = rot @ local
             centre = p + arm
@@ -285,13 +294,71 @@ class Vehicle:
                 [centre - c0, theta, v + np.cross(w, arm), w, [spins[spin_state] - self.spin0[spin_state]]]
             )
             load = load0 + jac @ u
+            profile = self.profiles.get(surface)
+            if profile is not None:
+                load = load + rail_jac @ np.array(profile_sample(profile, speed * t + c0[0]))
             apply(body, load[0:3], load[3:6], centre)
             out[6 * self.n_bodies + spin_state] += self.spin_inertia[spin_state] * load[6]
         return out
 
     def forces_uf(self, mbs, t, item, q, q_t):
         self.evaluations += 1
-        return self.forces(q, q_t)
+        return self.forces(q, q_t, t)
+
+
+def profile_sample(p, x):
+    """Value (m) and slope of an exported prescribed profile at track coordinate x (m)."""
+    s = x - p["start_m"]
+    if not 0.0 <= s <= p["length_m"]:
+        return 0.0, 0.0
+    if p["shape"] == "bump":
+        a = 2.0 * math.pi * s / p["length_m"]
+        return 0.5 * p["height_m"] * (1.0 - math.cos(a)), 0.5 * p["height_m"] * 2.0 * math.pi / p["length_m"] * math.sin(a)
+    if p["shape"] == "swept_sine":
+        k0, k1, length = p["start_wavenumber_per_m"], p["end_wavenumber_per_m"], p["length_m"]
+        phase = 2.0 * math.pi * (k0 * s + (k1 - k0) * s * s / (2.0 * length))
+        rate = 2.0 * math.pi * (k0 + (k1 - k0) * s / length)
+        return p["amplitude_m"] * math.sin(phase), p["amplitude_m"] * math.cos(phase) * rate
+    raise ValueError(f"model.json: rail_responses[].profile.shape {p['shape']!r} unknown")
+
+
+def rail_response(model, case):
+    """Exudyn's response to one exported rail profile from the equilibrium at rest, RK44 at the
+    exported step; returns times and, per output, the recorded bodies' coordinates as exported."""
+    vehicle = Vehicle(model)
+    vehicle.profiles = {case["surface"]: case["profile"]}
+    mbs = vehicle.mbs
+    from exudyn.itemInterface import SensorNode
+
+    sensors = [
+        mbs.AddSensor(
+            SensorNode(nodeNumber=vehicle.nodes[vehicle.index[name]], storeInternal=True, outputVariableType=exu.OutputVariableType.Coordinates)
+        )
+        for name in case["bodies"]
+    ]
+    mbs.Assemble()
+    settings = exu.SimulationSettings()
+    end = case["time_s"][-1]
+    settings.timeIntegration.endTime = end
+    settings.timeIntegration.numberOfSteps = int(round(end / case["step_s"]))
+    settings.timeIntegration.verboseMode = 0
+    settings.solution.file.write = False
+    settings.solution.sensors.writePeriod = case["step_s"]
+    mbs.SolveDynamic(settings, solverType=exu.DynamicSolverType.RK44)
+    ours_t = np.array(case["time_s"])
+    columns = []
+    for name, sensor in zip(case["bodies"], sensors):
+        data = np.array(mbs.GetSensorStoredData(sensor))
+        ref = vehicle.reference[vehicle.index[name]]
+        r0 = rbu.RotXYZ2RotationMatrix(ref[3:6])
+        rows = []
+        for row in data:
+            c = ref + row[1:7]
+            theta = Rotation.from_matrix(rbu.RotXYZ2RotationMatrix(c[3:6]) @ r0.T).as_rotvec()
+            rows.append(list(row[1:4]) + list(theta))
+        rows = np.array(rows)
+        columns += [np.interp(ours_t, data[:, 0], rows[:, k]) for k in range(6)]
+    return ours_t, np.array(columns).T
 
 
 def classify(model, lam, vectors, n_bodies):
@@ -459,6 +526,34 @@ def main():
         worst_response = max(worst_response, diff / peak)
         response_rows.append((names[k], peak, diff, diff / peak))
 
+    # Time domain: the rail-excited responses (linear tyres in both codes; ours with Fiala too).
+    coordinate_names = ["x", "y", "z", "roll", "pitch", "yaw"]
+    rail_results = []
+    rail_tables = []
+    worst_rail = 0.0
+    for case in model["rail_responses"]:
+        _, rail_theirs = rail_response(model, case)
+        ours_lin = np.array(case["linear_tyres"])
+        ours_fiala = np.array(case["fiala"])
+        table = []
+        for b, body in enumerate(case["bodies"]):
+            for k in range(6):
+                col = 6 * b + k
+                peak = np.abs(ours_lin[:, col]).max()
+                diff = np.abs(rail_theirs[:, col] - ours_lin[:, col]).max()
+                fiala = np.abs(ours_fiala[:, col] - ours_lin[:, col]).max()
+                worst_rail = max(worst_rail, diff / peak)
+                table.append((f"{body} {coordinate_names[k]}", peak, diff, diff / peak, fiala / peak))
+        rail_tables.append((case, table))
+        rail_results.append(
+            {
+                "name": case["name"],
+                "bodies": case["bodies"],
+                "time_s": [float(x) for x in case["time_s"]],
+                "response": [[float(x) for x in row] for row in rail_theirs],
+            }
+        )
+
     result = {
         "source": "Exudyn " + exu.__version__ + " from cargo xtask export (" + model["schema"] + ")",
         "load_case": model["load_case"],
@@ -472,6 +567,8 @@ def main():
         "response_max_difference_over_peak": worst_response,
         "response_wall_time_per_simulated_s": wall / t[-1],
         "response": {"time_s": [float(x) for x in t], "car_body": [[float(x) for x in row] for row in theirs]},
+        "rail_response_max_difference_over_peak": worst_rail,
+        "rail_responses": rail_results,
         "car_body_modes": [
             {key: m[key] for key in ("label", "natural_frequency_hz", "damped_frequency_hz", "damping_ratio", "car_body_share", "dominant")}
             for m in car_modes
@@ -584,10 +681,28 @@ def main():
         f"{response_evaluations} evaluations). Timings depend on the machine's load.",
         "",
     ]
+    lines += ["## Rail-excited responses (linear tyres in both codes; ours with Fiala contacts)", ""]
+    for case, table in rail_tables:
+        p = case["profile"]
+        shape = ", ".join(f"{key} = {value:.6g}" for key, value in p.items() if key != "shape")
+        lines += [
+            f"### {case['name']}",
+            "",
+            f"Surface `{case['surface']}`, profile {p['shape']} ({shape}); from the equilibrium at rest, "
+            f"{case['time_s'][-1]:.1f} s, RK4 at {case['step_s']} s in both codes, compared at every "
+            f"{case['time_s'][1] - case['time_s'][0]:.3f} s. Last column: our Fiala model against our linear tyres.",
+            "",
+            "| coordinate (m, rad) | peak (ours, linear) | largest difference Exudyn | / peak | Fiala − linear / peak |",
+            "|---|---|---|---|---|",
+        ]
+        for name, peak, diff, rel, fiala in table:
+            lines.append(f"| {name} | {peak:.4e} | {diff:.2e} | {rel:.1e} | {fiala:.1e} |")
+        lines.append("")
+    lines += [f"Largest rail-excited difference / peak (Exudyn against ours): {worst_rail:.1e} (target 1e-2).", ""]
     with open(f"{out_dir}/report.md", "w") as f:
         f.write("\n".join(lines))
     print("\n".join(lines[:20 + len(rows)]))
-    ok = worst_f <= FREQUENCY_TOLERANCE and worst_z <= DAMPING_TOLERANCE and not missing and worst_response <= 0.01
+    ok = worst_f <= FREQUENCY_TOLERANCE and worst_z <= DAMPING_TOLERANCE and not missing and worst_response <= 0.01 and worst_rail <= 0.01
     sys.exit(0 if ok else 1)
 
 

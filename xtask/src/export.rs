@@ -13,14 +13,16 @@
 use std::path::PathBuf;
 
 use monorail_dynamics::{BodyId, Characteristic, ElementLaw, ModeDof, Wrench};
-use monorail_vehicle::{LinearContact, VehicleDescription, VehicleModal, VehicleModel};
+use monorail_vehicle::{
+    ContactSurface, LinearContact, RailProfile, VehicleDescription, VehicleModal, VehicleModel,
+};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::{output::write_atomic, pipeline::input, pipeline::progress::Progress};
 
 /// Version tag of the file's layout.
-pub(crate) const SCHEMA: &str = "monorail-export/1";
+pub(crate) const SCHEMA: &str = "monorail-export/2";
 
 /// Flags of `cargo xtask export`.
 #[derive(Debug, clap::Args)]
@@ -67,7 +69,78 @@ pub(crate) struct ModelExport {
     pub(crate) modes: ModesExport,
     /// Our free response of the linear-tyre model to a velocity kick of the car body.
     pub(crate) response: ResponseExport,
+    /// Our responses to a prescribed profile on one rail (linear tyres, and the Fiala model).
+    pub(crate) rail_responses: Vec<RailResponseExport>,
 }
+
+/// The prescribed profile of a rail-excited response, in closed form along the track
+/// coordinate x (m); a surface displacement along +z (running surfaces) or +y (side walls).
+/// A wheel whose centre is at moving-frame x_c at equilibrium sees it at x = V·t + x_c.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "shape", rename_all = "snake_case")]
+pub(crate) enum ProfileExport {
+    /// u = H/2 (1 − cos(2π s/L)), s = x − start, for 0 ≤ s ≤ L; else 0.
+    Bump {
+        /// Start, m.
+        start_m: f64,
+        /// Length L, m.
+        length_m: f64,
+        /// Height H, m.
+        height_m: f64,
+    },
+    /// u = A sin(2π(k0 s + (k1 − k0) s²/(2L))), s = x − start, for 0 ≤ s ≤ L; else 0.
+    SweptSine {
+        /// Start, m.
+        start_m: f64,
+        /// Sweep length L, m.
+        length_m: f64,
+        /// Amplitude A, m.
+        amplitude_m: f64,
+        /// k0, 1/m.
+        start_wavenumber_per_m: f64,
+        /// k1, 1/m.
+        end_wavenumber_per_m: f64,
+    },
+}
+
+/// A response to a prescribed profile on one rail from the equilibrium at rest.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct RailResponseExport {
+    /// Name of the case.
+    pub(crate) name: String,
+    /// The surface that carries the profile (`left_running`, `right_running`, `left_wall`,
+    /// `right_wall`; the tyres' `surface`).
+    pub(crate) surface: String,
+    /// The profile.
+    pub(crate) profile: ProfileExport,
+    /// Integrator (classical RK4 at a fixed step).
+    pub(crate) integrator: String,
+    /// Its step, s.
+    pub(crate) step_s: f64,
+    /// The bodies recorded, in the order of each row's blocks of 6.
+    pub(crate) bodies: Vec<String>,
+    /// Output times, s.
+    pub(crate) time_s: Vec<f64>,
+    /// Linear tyres: per output, per recorded body, the centre-of-mass displacement from
+    /// equilibrium (m, ground axes) and the rotation vector of R·R₀ᵀ (rad, ground axes).
+    pub(crate) linear_tyres: Vec<Vec<f64>>,
+    /// The same with the Fiala contacts (irregularity off; from the Fiala equilibrium).
+    pub(crate) fiala: Vec<Vec<f64>>,
+}
+
+/// The bodies recorded in the rail-excited responses.
+const RAIL_RESPONSE_BODIES: [&str; 3] = ["car_body", "front.frame", "rear.frame"];
+/// Where the profiles start: this far ahead of the leading wheel centre, m.
+const PROFILE_LEAD_M: f64 = 1.0;
+/// The bump: height, m, and length, m (1 − cos, on the left running surface).
+const BUMP_HEIGHT_M: f64 = 0.01;
+/// The bump's length, m.
+const BUMP_LENGTH_M: f64 = 2.0;
+/// The swept sine on the left side wall: amplitude, m.
+const SWEEP_AMPLITUDE_M: f64 = 0.002;
+/// The sweep's start and end frequency at the running speed, Hz (over the response's
+/// duration for the leading wheel).
+const SWEEP_FREQUENCIES_HZ: [f64; 2] = [0.5, 10.0];
 
 /// A free response of the linear-tyre model from the equilibrium with the car body's velocity
 /// kicked: a deterministic transient that excites every car-body mode, for a time-domain
@@ -285,6 +358,10 @@ pub(crate) struct TyreExport {
     pub(crate) load0: [f64; 7],
     /// J, 7 rows (load) × 13 columns (inputs), see `law`.
     pub(crate) jacobian: Vec<[f64; 13]>,
+    /// The surface it runs on: `left_running`, `right_running`, `left_wall`, `right_wall`.
+    pub(crate) surface: String,
+    /// J_r, 7 rows (load) × 2 columns: the surface's value u (m) and slope du/dx, see `law`.
+    pub(crate) rail_jacobian: Vec<[f64; 2]>,
     /// The linear law in words.
     pub(crate) law: String,
 }
@@ -337,7 +414,10 @@ carrier's angular velocity (ground axes), spin the wheel's absolute spin about i
 extra first-order state per tyre). F acts on the carrier at the wheel centre c, M is a couple \
 on the carrier, the ground takes the reaction; spin_rate is d(spin)/dt. J is the central \
 finite difference (steps 1e-6 m, rad, m/s, rad/s; 1e-6 max(1, |spin0|) rad/s) of the Fiala \
-contact's load at equilibrium; with run.linear_tyres this is exactly our contact law.";
+contact's load at equilibrium; with run.linear_tyres this is exactly our contact law. With a \
+prescribed profile u(x) on the tyre's surface, the load gains J_r [u(x); du/dx(x)] at the track \
+coordinate x = V t + c0_x (J_r: the central difference, steps 1e-6 m and 1e-6, of the Fiala load \
+in the surface's value and slope with the wheel at equilibrium).";
 
 fn arr(v: &Vector3<f64>) -> [f64; 3] {
     [v.x, v.y, v.z]
@@ -381,6 +461,7 @@ pub(crate) fn build(
     let mut linear_model = VehicleModel::new(&linear_description)?;
     let linear_modal = linear_model.modal_analysis()?;
     let response = free_response(&mut linear_model, description.run.step_s)?;
+    let rail_responses = rail_responses(&description, &mut linear_model)?;
 
     let mbs = model.system_mut().multibody_mut();
     let mut wrenches = vec![Wrench::ZERO; mbs.n_elements()];
@@ -492,7 +573,152 @@ pub(crate) fn build(
             linear_tyres_all: all_modes(&linear_model, &linear_modal, car),
         },
         response,
+        rail_responses,
     })
+}
+
+fn surface_name(surface: ContactSurface) -> &'static str {
+    match surface {
+        ContactSurface::LeftRunning => "left_running",
+        ContactSurface::RightRunning => "right_running",
+        ContactSurface::LeftWall => "left_wall",
+        ContactSurface::RightWall => "right_wall",
+    }
+}
+
+fn profile_export(p: &RailProfile) -> ProfileExport {
+    match *p {
+        RailProfile::Bump { start_m, length_m, height_m } => {
+            ProfileExport::Bump { start_m, length_m, height_m }
+        }
+        RailProfile::SweptSine {
+            start_m,
+            length_m,
+            amplitude_m,
+            start_wavenumber_per_m,
+            end_wavenumber_per_m,
+        } => ProfileExport::SweptSine {
+            start_m,
+            length_m,
+            amplitude_m,
+            start_wavenumber_per_m,
+            end_wavenumber_per_m,
+        },
+        RailProfile::Uniform { .. } => {
+            unreachable!("invariant: the export prescribes no uniform offset")
+        }
+    }
+}
+
+/// The rail-excited responses (see [`RailResponseExport`]): a bump on the left running surface
+/// and a swept sine on the left side wall, each with the settled linear-tyre `linear_model` and
+/// with the Fiala model of `description` (irregularity and girder joints off).
+fn rail_responses(
+    description: &VehicleDescription,
+    linear_model: &mut VehicleModel,
+) -> Result<Vec<RailResponseExport>, monorail_vehicle::VehicleError> {
+    let mut fiala_description = description.clone();
+    fiala_description.run.linear_tyres = false;
+    fiala_description.irregularity.running_psd_scale = 0.0;
+    fiala_description.irregularity.wall_psd_scale = 0.0;
+    fiala_description.irregularity.joint_step_m = 0.0;
+    let mut fiala_model = VehicleModel::new(&fiala_description)?;
+    let equilibrium = linear_model.settle()?;
+    let lead_m = (0..linear_model.tyres().len())
+        .filter_map(|k| linear_model.linear_contact(k).map(|c| c.centre_m.x))
+        .fold(f64::NEG_INFINITY, f64::max);
+    let start_m = lead_m + PROFILE_LEAD_M;
+    let speed = description.run.speed_m_per_s;
+    let cases = [
+        (
+            "bump on the left running surface",
+            ContactSurface::LeftRunning,
+            RailProfile::Bump { start_m, length_m: BUMP_LENGTH_M, height_m: BUMP_HEIGHT_M },
+        ),
+        (
+            "swept sine on the left side wall",
+            ContactSurface::LeftWall,
+            RailProfile::SweptSine {
+                start_m,
+                length_m: speed * RESPONSE_DURATION_S,
+                amplitude_m: SWEEP_AMPLITUDE_M,
+                start_wavenumber_per_m: SWEEP_FREQUENCIES_HZ[0] / speed,
+                end_wavenumber_per_m: SWEEP_FREQUENCIES_HZ[1] / speed,
+            },
+        ),
+    ];
+    let step_s = description.run.step_s;
+    let fiala_equilibrium = fiala_model.settle()?;
+    let mut out = Vec::new();
+    for (name, surface, profile) in cases {
+        linear_model.set_rail_profile(surface, Some(profile));
+        let linear = simulate(linear_model, &equilibrium.state, step_s);
+        linear_model.set_rail_profile(surface, None);
+        let (time_s, linear_tyres) = linear?;
+        fiala_model.set_rail_profile(surface, Some(profile));
+        let fiala = simulate(&mut fiala_model, &fiala_equilibrium.state, step_s);
+        fiala_model.set_rail_profile(surface, None);
+        let (_, fiala) = fiala?;
+        out.push(RailResponseExport {
+            name: name.to_owned(),
+            surface: surface_name(surface).to_owned(),
+            profile: profile_export(&profile),
+            integrator: "rk4".to_owned(),
+            step_s,
+            bodies: RAIL_RESPONSE_BODIES.map(str::to_owned).to_vec(),
+            time_s,
+            linear_tyres,
+            fiala,
+        });
+    }
+    Ok(out)
+}
+
+/// Integrates `model` from its equilibrium `y0` at rest for the response's duration (RK4 at
+/// `step_s`); returns the output times and, per output, the [`RAIL_RESPONSE_BODIES`]'
+/// displacements and rotation vectors against `y0`.
+#[allow(clippy::type_complexity)]
+fn simulate(
+    model: &mut VehicleModel,
+    y0: &[f64],
+    step_s: f64,
+) -> Result<(Vec<f64>, Vec<Vec<f64>>), monorail_vehicle::VehicleError> {
+    let ids: Vec<BodyId> = RAIL_RESPONSE_BODIES
+        .iter()
+        .map(|name| {
+            model
+                .bodies()
+                .iter()
+                .find(|b| b.name == *name)
+                .map(|b| b.id)
+                .expect("invariant: the vehicle has a car body and two bogie frames")
+        })
+        .collect();
+    let mbs = model.system().multibody();
+    let poses: Vec<_> = ids.iter().map(|&id| mbs.body_pose(y0, id)).collect();
+    let mut rk4 = monorail_dynamics::Rk4::new(y0.len(), &monorail_dynamics::Rk4Config { step_s })?;
+    let config = monorail_dynamics::IntegrateConfig {
+        t_start_s: 0.0,
+        t_end_s: RESPONSE_DURATION_S,
+        output_interval_s: RESPONSE_OUTPUT_S,
+        wall_clock_budget: None,
+        max_steps: None,
+    };
+    let mut time_s = Vec::new();
+    let mut rows = Vec::new();
+    let mut sink = |sys: &mut monorail_vehicle::VehicleSystem, t: f64, y: &[f64]| {
+        let mut row = Vec::with_capacity(6 * ids.len());
+        for (&id, (p0, q0)) in ids.iter().zip(&poses) {
+            let (p, q) = sys.multibody().body_pose(y, id);
+            let d = p - p0;
+            let theta = (q * q0.inverse()).scaled_axis();
+            row.extend_from_slice(&[d.x, d.y, d.z, theta.x, theta.y, theta.z]);
+        }
+        time_s.push(t);
+        rows.push(row);
+    };
+    monorail_dynamics::integrate(model.system_mut(), &mut rk4, y0, &config, &mut sink)?;
+    Ok((time_s, rows))
 }
 
 /// The free response of the settled linear-tyre `model` (see [`ResponseExport`]), RK4 at
@@ -571,6 +797,10 @@ fn tyre_export(
         damping_n_s_per_m: axes(&|a| c.axis_damping_n_s_per_m(a)),
         load0: c.load0,
         jacobian: (0..7).map(|r| std::array::from_fn(|col| c.jacobian[(r, col)])).collect(),
+        surface: surface_name(contact.surface()).to_owned(),
+        rail_jacobian: (0..7)
+            .map(|r| std::array::from_fn(|col| c.rail_jacobian[(r, col)]))
+            .collect(),
         law: TYRE_LAW.to_owned(),
     }
 }
@@ -783,6 +1013,63 @@ mod tests {
                     ours[k]
                 );
             }
+        }
+    }
+
+    #[test]
+    fn exudyn_fixture_matches_our_rail_excited_responses() {
+        // The bump on the left running surface and the swept sine on the left side wall,
+        // linear tyres in both codes, RK4 at the same step: within 1 % of each coordinate's
+        // peak, the stated target (measured: see docs/validation.md; the codes integrate the
+        // same equations with the same scheme and the profile in the same closed form, so only
+        // the rotation parametrisation's round-off differs, as in the free response).
+        let fixture: serde_json::Value = serde_json::from_str(EXUDYN_MODES).expect("fixture");
+        let cases = fixture["rail_responses"].as_array().expect("rail responses");
+        let e = export();
+        assert_eq!(cases.len(), e.rail_responses.len());
+        assert_eq!(cases.len(), 2);
+        for (theirs, ours) in cases.iter().zip(&e.rail_responses) {
+            assert_eq!(theirs["name"], ours.name.as_str());
+            let rows = theirs["response"].as_array().expect("response");
+            assert_eq!(rows.len(), ours.linear_tyres.len());
+            let times = theirs["time_s"].as_array().expect("times");
+            for (t, o) in times.iter().zip(&ours.time_s) {
+                assert!((t.as_f64().expect("time") - o).abs() < 1e-9);
+            }
+            for k in 0..6 * ours.bodies.len() {
+                let peak = ours.linear_tyres.iter().map(|r| r[k].abs()).fold(0.0, f64::max);
+                assert!(peak > 0.0, "{}: coordinate {k} not excited", ours.name);
+                for (row, o) in rows.iter().zip(&ours.linear_tyres) {
+                    let value = row[k].as_f64().expect("value");
+                    assert!(
+                        (value - o[k]).abs() <= 0.01 * peak,
+                        "{}: coordinate {k}: {value} vs {}",
+                        ours.name,
+                        o[k]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn rail_excitation_reaches_every_wheel_at_its_own_time() {
+        // The bump starts ahead of the leading wheel: nothing moves before it arrives, and the
+        // car body's bounce then responds in the direction of the bump (up) in both models.
+        let e = export();
+        let bump = &e.rail_responses[0];
+        let ProfileExport::Bump { start_m, .. } = bump.profile else { panic!("not a bump") };
+        let lead = e.tyres.iter().map(|t| t.wheel_centre.position_m[0]).fold(f64::MIN, f64::max);
+        let arrival_s = (start_m - lead) / e.speed_m_per_s;
+        for (t, row) in bump.time_s.iter().zip(&bump.linear_tyres) {
+            if *t < arrival_s - 1e-9 {
+                assert!(row.iter().all(|x| x.abs() < 1e-12), "moved at {t} s: {row:?}");
+            }
+        }
+        for rows in [&bump.linear_tyres, &bump.fiala] {
+            let z_max = rows.iter().map(|r| r[2]).fold(f64::MIN, f64::max);
+            let z_min = rows.iter().map(|r| r[2]).fold(f64::MAX, f64::min);
+            assert!(z_max > 0.0 && z_max > -z_min, "bounce {z_min}..{z_max}");
         }
     }
 

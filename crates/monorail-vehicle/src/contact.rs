@@ -175,6 +175,9 @@ pub struct TyreContact {
     /// The linear-tyre option: the contact's linearisation at equilibrium replaces its law
     /// (`None`: the Fiala contact; see `linear_tyre.rs`).
     linear: Option<Box<crate::linear_tyre::LinearContact>>,
+    /// A prescribed deterministic profile added to this surface (`None`: none; boxed to keep
+    /// the element small; see [`RailProfile`](crate::linear_tyre::RailProfile)).
+    profile: Option<Box<crate::linear_tyre::RailProfile>>,
 }
 
 /// The optional excitations of one tyre contact.
@@ -248,7 +251,15 @@ impl TyreContact {
                     .then(|| Box::new(TyreExcitation { runout: spec.runout, joints }))
             },
             linear: None,
+            profile: None,
         }
+    }
+
+    /// Adds the prescribed profile `profile` to this contact's surface (`None` removes it):
+    /// the Fiala contact sees it in its surface's value and slope, the linear contact through
+    /// its rail Jacobian.
+    pub(crate) fn set_profile(&mut self, profile: Option<crate::linear_tyre::RailProfile>) {
+        self.profile = profile.map(Box::new);
     }
 
     /// Replaces the contact's law by its linearisation (the linear-tyre option).
@@ -298,6 +309,11 @@ impl TyreContact {
         let mut sample = self.guideway.sample(self.surface.rail(), x_m);
         if let Some(joints) = self.excitation.as_ref().and_then(|x| x.joints.as_ref()) {
             let (value_m, slope) = joints.sample(x_m);
+            sample.value_m += value_m;
+            sample.slope += slope;
+        }
+        if let Some(profile) = &self.profile {
+            let (value_m, slope) = profile.sample(x_m);
             sample.value_m += value_m;
             sample.slope += slope;
         }
@@ -534,7 +550,10 @@ impl TyreContact {
         let wheel = input.marker_j;
         let spin_rad_per_s = input.extra_states[self.spin_state];
         if let Some(linear) = &self.linear {
-            let (wrench, spin_rate, sample) = linear.evaluate(wheel, spin_rad_per_s);
+            let rail = self.profile.as_deref().map_or((0.0, 0.0), |p| {
+                p.sample(self.speed_m_per_s * input.time_s + linear.centre_m.x)
+            });
+            let (wrench, spin_rate, sample) = linear.evaluate(wheel, spin_rad_per_s, rail);
             extra_state_derivatives[self.spin_state] += spin_rate;
             self.last.set(sample);
             return wrench;

@@ -59,7 +59,7 @@ pub use self::{
     error::VehicleError,
     excitation::FADE_IN_M,
     frame::{FrameInertia, FrameMotion, FrameState, SpeedPhase, SpeedProfile, VehicleElement},
-    linear_tyre::LinearContact,
+    linear_tyre::{LinearContact, RailProfile},
     modal::{CarBodyMode, VehicleModal},
     model::{
         BodyInfo, BogieEnd, ComponentInfo, Side, StopInfo, TyreInfo, VehicleModel, VehicleSystem,

@@ -26,6 +26,24 @@
 //! its modes agree to the finite-difference precision of the two linearisations; off the
 //! equilibrium the linear contact neither loses contact nor saturates.
 //!
+//! # Track input
+//! A prescribed profile of one surface ([`RailProfile`]: value u and slope u′ along the track
+//! coordinate, added to the surface exactly as its irregularity is) enters the linear law
+//! through a second Jacobian, the derivatives of the Fiala load with respect to the surface's
+//! value and slope under a wheel held at its equilibrium state:
+//! ```text
+//! [F; M; Ω̇] = load0 + J·u + J_r·[u(x); u′(x)],   x = V·t + c₀ₓ
+//! ```
+//! (central differences with steps [`FD_STEP`] m and rad, [`LinearContact::rail_jacobian`]).
+//! The value column is the surface moving under the wheel (for a running surface, to first
+//! order the wheel centre moving by −u along the normal); the slope column holds what the
+//! rail-displacement picture misses at first order: the tilted normal turns the equilibrium
+//! radial load F_r0 by u′ (a rolling force −F_r0·u′ on a running surface, about 24 kN × u′
+//! per driving wheel) and the material moving at V over the slope raises the surface under
+//! the wheel at V·u′ (the deflection rate). The profile is evaluated at the equilibrium
+//! centre's track position: the displacement of the centre along x changes the argument by
+//! a first-order amount that multiplies a first-order u′, a second-order term.
+//!
 //! The per-axis values written by the export are J's entries in the contact frame
 //! ([`LinearContact::axis_stiffness_n_per_m`], [`LinearContact::axis_damping_n_s_per_m`]).
 
@@ -67,6 +85,80 @@ pub struct LinearContact {
     pub frame: [Vector3<f64>; 3],
     /// Radial deflection at equilibrium, m.
     pub deflection_m: f64,
+    /// J_r: row = output, columns = the surface's value u (m) and slope u′ (module docs).
+    pub rail_jacobian: SMatrix<f64, N_OUTPUTS, 2>,
+}
+
+/// A deterministic profile prescribed on one guideway surface, in closed form along the track
+/// coordinate x (m): a surface displacement along +z (running surfaces) or +y (side walls), the
+/// irregularity's sign convention, added to the surface's irregularity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RailProfile {
+    /// A 1 − cos bump: u = H/2·(1 − cos(2π s/L)) for 0 ≤ s = x − x_s ≤ L, else 0.
+    Bump {
+        /// Start x_s, m (track coordinate).
+        start_m: f64,
+        /// Length L, m.
+        length_m: f64,
+        /// Height H, m.
+        height_m: f64,
+    },
+    /// A linear sweep in wavenumber: u = A·sin φ(s), φ = 2π(k₀s + (k₁ − k₀)s²/(2L)) for
+    /// 0 ≤ s = x − x_s ≤ L, else 0; at the running speed V a wheel sees the frequency sweep
+    /// linearly from V·k₀ to V·k₁ over L/V.
+    SweptSine {
+        /// Start x_s, m (track coordinate).
+        start_m: f64,
+        /// Sweep length L, m.
+        length_m: f64,
+        /// Amplitude A, m.
+        amplitude_m: f64,
+        /// Wavenumber at the start k₀, 1/m.
+        start_wavenumber_per_m: f64,
+        /// Wavenumber at the end k₁, 1/m.
+        end_wavenumber_per_m: f64,
+    },
+    /// A uniform offset and slope everywhere (used to linearise the contact in them).
+    Uniform {
+        /// Surface displacement, m.
+        value_m: f64,
+        /// Slope du/dx.
+        slope: f64,
+    },
+}
+
+impl RailProfile {
+    /// Value (m) and slope du/dx at track coordinate `x_m`.
+    pub fn sample(&self, x_m: f64) -> (f64, f64) {
+        use std::f64::consts::TAU;
+        match *self {
+            RailProfile::Bump { start_m, length_m, height_m } => {
+                let s = x_m - start_m;
+                if !(0.0..=length_m).contains(&s) {
+                    return (0.0, 0.0);
+                }
+                let (sin, cos) = (TAU * s / length_m).sin_cos();
+                (0.5 * height_m * (1.0 - cos), 0.5 * height_m * TAU / length_m * sin)
+            }
+            RailProfile::SweptSine {
+                start_m,
+                length_m,
+                amplitude_m,
+                start_wavenumber_per_m: k0,
+                end_wavenumber_per_m: k1,
+            } => {
+                let s = x_m - start_m;
+                if !(0.0..=length_m).contains(&s) {
+                    return (0.0, 0.0);
+                }
+                let phase = TAU * (k0 * s + (k1 - k0) * s * s / (2.0 * length_m));
+                let rate = TAU * (k0 + (k1 - k0) * s / length_m);
+                let (sin, cos) = phase.sin_cos();
+                (amplitude_m * sin, amplitude_m * cos * rate)
+            }
+            RailProfile::Uniform { value_m, slope } => (value_m, slope),
+        }
+    }
 }
 
 impl LinearContact {
@@ -117,6 +209,37 @@ impl LinearContact {
                 jacobian[(row, col)] = (plus[row] - minus[row]) / (2.0 * step);
             }
         }
+        let mut rail_jacobian = SMatrix::<f64, N_OUTPUTS, 2>::zeros();
+        for col in 0..2 {
+            let mut shifted = contact.clone();
+            let mut at = |h: f64| {
+                let (value_m, slope) = if col == 0 { (h, 0.0) } else { (0.0, h) };
+                shifted.set_profile(Some(RailProfile::Uniform { value_m, slope }));
+                rates.fill(0.0);
+                let input = ElementInput {
+                    time_s: 0.0,
+                    marker_i: ground,
+                    marker_j: wheel,
+                    extra_states: extra,
+                };
+                let w = shifted.evaluate(&input, &mut rates);
+                let moment = (w.point_m - wheel.position_m).cross(&w.force_n) + w.moment_nm;
+                [
+                    w.force_n.x,
+                    w.force_n.y,
+                    w.force_n.z,
+                    moment.x,
+                    moment.y,
+                    moment.z,
+                    rates[contact.spin_state()],
+                ]
+            };
+            let plus = at(FD_STEP);
+            let minus = at(-FD_STEP);
+            for row in 0..N_OUTPUTS {
+                rail_jacobian[(row, col)] = (plus[row] - minus[row]) / (2.0 * FD_STEP);
+            }
+        }
         let state = contact.state(0.0, wheel, spin0);
         LinearContact {
             centre_m: wheel.position_m,
@@ -127,6 +250,7 @@ impl LinearContact {
             contact_point_m: state.point_m,
             frame: [state.radial, state.rolling, state.axial],
             deflection_m: state.deflection_m,
+            rail_jacobian,
         }
     }
 
@@ -166,13 +290,21 @@ impl LinearContact {
     }
 
     /// The wrench on the carrier (at the wheel centre) and the spin acceleration, as the
-    /// contact element evaluates it with this option on.
+    /// contact element evaluates it with this option on; `rail` is the prescribed profile's
+    /// (value m, slope) under the wheel (module docs).
     pub(crate) fn evaluate(
         &self,
         wheel: &MarkerKinematics,
         spin_rad_per_s: f64,
+        rail: (f64, f64),
     ) -> (Wrench, f64, TyreSample) {
-        let out = self.load(&self.inputs(wheel, spin_rad_per_s));
+        let mut out = self.load(&self.inputs(wheel, spin_rad_per_s));
+        if rail != (0.0, 0.0) {
+            for (row, value) in out.iter_mut().enumerate() {
+                *value +=
+                    self.rail_jacobian[(row, 0)] * rail.0 + self.rail_jacobian[(row, 1)] * rail.1;
+            }
+        }
         let force = Vector3::new(out[0], out[1], out[2]);
         let [radial, rolling, axial] = self.frame;
         let sample = TyreSample {
@@ -261,6 +393,24 @@ impl VehicleModel {
             }
         }
         Ok(())
+    }
+
+    /// Prescribes `profile` on the guideway surface `surface` for every tyre running on it
+    /// (`None` removes it): the Fiala contacts see it as part of the surface, the linear
+    /// contacts through their rail Jacobian (module docs). Set it after settling: the
+    /// equilibrium and the linearisation are those of the surface without it.
+    pub fn set_rail_profile(
+        &mut self,
+        surface: crate::ContactSurface,
+        profile: Option<RailProfile>,
+    ) {
+        for element in self.system.mbs.user_elements_mut().iter_mut().take(self.tyres.len()) {
+            if let crate::VehicleElement::Tyre(t) = element
+                && t.surface() == surface
+            {
+                t.set_profile(profile);
+            }
+        }
     }
 
     /// The linear contact of tyre `k` (index into [`VehicleModel::tyres`]), if the model runs

@@ -99,3 +99,50 @@ fn linear_contacts_carry_the_tyre_parameters() {
         assert!(f.dot(&c.frame[1]).abs() < 1e-6 * f.norm(), "{}: rolling preload", info.name);
     }
 }
+
+#[test]
+fn rail_jacobian_is_the_surface_moving_under_the_wheel_plus_the_tilted_normal() {
+    // The value column: a surface displaced by u along its +z (running) or +y (wall) axis is,
+    // to first order, the wheel centre displaced by −u along that axis, so J_r[:, 0] equals
+    // −J[:, c_z] or −J[:, c_y] (both central differences of smooth laws: 1e-6 relative). The
+    // slope column is not zero: on a running surface the tilted normal turns the equilibrium
+    // radial load into a rolling force −F_r0·u′ (F_r0 ≈ 24 kN per driving wheel), and the
+    // material moving at V over the slope gives a deflection rate V·u′, i.e. a radial force
+    // c_r·V·u′.
+    let mut description = VehicleDescription::safege_default();
+    description.run.linear_tyres = true;
+    let speed = description.run.speed_m_per_s;
+    let mut model = VehicleModel::new(&description).expect("model");
+    model.settle().expect("settle");
+    let mut running = 0;
+    for (k, info) in model.tyres().iter().enumerate() {
+        let c = model.linear_contact(k).expect("linear contact");
+        let axis = if info.kind == WheelKind::Driving { 2 } else { 1 };
+        for row in 0..7 {
+            let expected = -c.jacobian[(row, axis)];
+            let scale = c.jacobian.row(row).abs().max().max(1.0);
+            assert!(
+                (c.rail_jacobian[(row, 0)] - expected).abs() <= 1e-6 * scale,
+                "{} row {row}: {} vs {expected}",
+                info.name,
+                c.rail_jacobian[(row, 0)]
+            );
+        }
+        if info.kind == WheelKind::Driving {
+            running += 1;
+            let radial_load = c.load0[2];
+            assert!(radial_load > 1e4, "{}: {radial_load} N", info.name);
+            let rolling = c.rail_jacobian[(0, 1)];
+            assert!((rolling + radial_load).abs() < 1e-4 * radial_load, "{}: {rolling}", info.name);
+            let radial = c.rail_jacobian[(2, 1)];
+            let damping = c.axis_damping_n_s_per_m(0);
+            assert!(
+                (radial - damping * speed).abs() < 1e-4 * damping * speed,
+                "{}: {radial} vs {}",
+                info.name,
+                damping * speed
+            );
+        }
+    }
+    assert_eq!(running, 8);
+}
