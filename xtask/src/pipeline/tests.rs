@@ -9,7 +9,7 @@ use super::{
     checkpoint::{self, CheckpointWriter},
     config::{self, AlgorithmChoice, PresetName, SelectionMethod},
     driver::{self, DriverSettings, Outcome, ParameterSpec, ScoredModel, Start},
-    evaluations::Scores,
+    evaluations::{N_CONSTRAINTS, Scores},
     input::locate_field,
     progress::{DriverBars, Progress},
 };
@@ -117,6 +117,30 @@ impl ScoredModel for Quadratic {
     }
 }
 
+/// [`Quadratic`] with constraints, as the vehicle objective has them: a band of the box
+/// (|x₁| > 0.3, where the quadratic's minimum for g₂ sits at 0.2) is infeasible, so annealing
+/// records hold both scores and an error; the other margins are satisfied.
+struct ConstrainedQuadratic;
+
+impl ConstrainedQuadratic {
+    const NAMES: [&'static str; N_CONSTRAINTS] = ["band", "c1", "c2", "c3", "c4", "c5", "c6", "c7"];
+}
+
+impl ScoredModel for ConstrainedQuadratic {
+    type Error = String;
+
+    fn evaluate(&self, x: &[f64]) -> Result<Scores, String> {
+        let plain = Quadratic.evaluate(x)?;
+        let mut margins = [0.5; N_CONSTRAINTS];
+        margins[0] = (0.3 - x[1].abs()) / 0.3;
+        Ok(Scores::with_margins(plain.g, plain.ob, margins))
+    }
+
+    fn constraint_names(&self) -> &[&'static str] {
+        &Self::NAMES
+    }
+}
+
 fn parameters(n: usize) -> Vec<ParameterSpec> {
     (0..n).map(|i| ParameterSpec { name: format!("p{i}"), x_min: -0.5, x_max: 0.5 }).collect()
 }
@@ -138,8 +162,21 @@ fn small_config(method: SelectionMethod, algorithm: AlgorithmChoice) -> config::
     c
 }
 
-/// Runs the driver in a private pool of `threads` threads, as `optimise --threads` does.
+/// Runs the driver on [`Quadratic`] in a private pool of `threads` threads, as `optimise
+/// --threads` does.
 fn run_driver(
+    config: &config::OptimiseConfig,
+    threads: usize,
+    checkpoint_dir: Option<&Path>,
+    stop_after_levels: Option<u32>,
+    resume: bool,
+) -> Outcome {
+    run_model(&Quadratic, config, threads, checkpoint_dir, stop_after_levels, resume)
+}
+
+/// [`run_driver`] on any model.
+fn run_model<M: ScoredModel>(
+    model: &M,
     config: &config::OptimiseConfig,
     threads: usize,
     checkpoint_dir: Option<&Path>,
@@ -174,8 +211,8 @@ fn run_driver(
                 state: state.optimiser,
             }
         } else {
-            let mut records = vec![driver::baseline(&Quadratic, &settings).unwrap()];
-            let (selection, sensitivity, sobol) = driver::select(&Quadratic, &settings).unwrap();
+            let mut records = vec![driver::baseline(model, &settings).unwrap()];
+            let (selection, sensitivity, sobol) = driver::select(model, &settings).unwrap();
             records.extend(sobol);
             if let Some(w) = writer.as_mut() {
                 w.write_meta(&(), Some(&selection), sensitivity.as_ref()).unwrap();
@@ -184,7 +221,7 @@ fn run_driver(
             Start { selection, sensitivity, records, state: None }
         };
         driver::anneal_stage(
-            &Quadratic,
+            model,
             &settings,
             start,
             writer.as_mut().map(|w| w as &mut dyn driver::CheckpointSink),
@@ -214,6 +251,41 @@ fn stop_and_resume_gives_the_uninterrupted_result() {
         }
         // Resume on a different thread count: still identical.
         let resumed = finished(run_driver(&config, 1, Some(&dir), None, true));
+        assert_eq!(resumed.records, reference.records, "{algorithm:?}");
+        assert_eq!(resumed.report, reference.report, "{algorithm:?}");
+        assert_eq!(resumed.best_record, reference.best_record);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
+#[test]
+fn a_constrained_run_stops_and_resumes_to_the_uninterrupted_result() {
+    // Infeasible trials are recorded with their scores and an error; the checkpoint must take
+    // them back (a resume of a constrained run once refused exactly these records).
+    for algorithm in [AlgorithmChoice::Efficient, AlgorithmChoice::Mssa] {
+        let mut config = small_config(SelectionMethod::Given, algorithm);
+        config.selection.parameters = vec!["p0".into(), "p1".into(), "p3".into()];
+        let reference = finished(run_model(&ConstrainedQuadratic, &config, 2, None, None, false));
+        let infeasible = reference
+            .records
+            .iter()
+            .filter(|r| r.scores.is_some_and(|s| !s.feasible()) && r.error.is_some())
+            .count();
+        assert!(infeasible > 0, "{algorithm:?}: no infeasible record to checkpoint");
+        let best = &reference.records[reference.best_record];
+        assert!(best.scores.is_some_and(|s| s.feasible()), "{algorithm:?}: an infeasible best");
+        let dir = scratch_dir(&format!("resume-constrained-{}", algorithm.name()));
+        match run_model(&ConstrainedQuadratic, &config, 2, Some(&dir), Some(2), false) {
+            Outcome::Stopped { levels } => assert_eq!(levels, 2),
+            Outcome::Finished(_) => panic!("{algorithm:?}: the run did not stop"),
+        }
+        let (_, saved, _) = checkpoint::read_state(&dir, &[(-0.5, 0.5); 6]).unwrap();
+        assert!(
+            saved.iter().any(|r| r.scores.is_some_and(|s| !s.feasible())),
+            "{algorithm:?}: the checkpoint holds no infeasible record"
+        );
+        let resumed =
+            finished(run_model(&ConstrainedQuadratic, &config, 1, Some(&dir), None, true));
         assert_eq!(resumed.records, reference.records, "{algorithm:?}");
         assert_eq!(resumed.report, reference.report, "{algorithm:?}");
         assert_eq!(resumed.best_record, reference.best_record);
