@@ -851,27 +851,9 @@ fn all_modes(model: &VehicleModel, modal: &VehicleModal, car: BodyId) -> Vec<Mod
 /// Runs `cargo xtask export`.
 pub(crate) fn run(args: ExportArgs) -> anyhow::Result<()> {
     let _progress = Progress::init(args.quiet);
-    let mut description = input::load_vehicle(args.vehicle.as_deref())?;
-    if let Some(case) = args.load_case {
-        description.vehicle.payload.load_case = case;
-    }
-    crate::limits::check(
-        "export",
-        &crate::limits::Estimate {
-            work: 0.0,
-            ..crate::limits::vehicle_runs(
-                &description,
-                1.0,
-                1,
-                "run.duration_s or run.speed_m_per_s, or raise irregularity.sample_spacing_m",
-            )
-        },
-    )?;
+    let (description, source) =
+        input::load_one_vehicle("export", args.vehicle.as_deref(), args.load_case)?;
     let _lock = crate::output::lock_output_dir(&args.out, "--out")?;
-    let source = args
-        .vehicle
-        .as_ref()
-        .map_or_else(|| "embedded default vehicle".to_owned(), |p| p.display().to_string());
     let export = build(&description, &source)
         .map_err(|err| crate::output::input_error(format!("{source}: {err}")))?;
     let mut text = serde_json::to_string_pretty(&export)?;

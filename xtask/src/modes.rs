@@ -43,28 +43,9 @@ pub(crate) struct ModesArgs {
 /// Runs `cargo xtask modes`.
 pub(crate) fn run(args: ModesArgs) -> anyhow::Result<()> {
     let _progress = Progress::init(args.quiet);
-    let mut description = input::load_vehicle(args.vehicle.as_deref())?;
-    if let Some(case) = args.load_case {
-        description.vehicle.payload.load_case = case;
-    }
-    // The model builds its guideway for the run in the file: bound it like one run.
-    crate::limits::check(
-        "modes",
-        &crate::limits::Estimate {
-            work: 0.0,
-            ..crate::limits::vehicle_runs(
-                &description,
-                1.0,
-                1,
-                "run.duration_s or run.speed_m_per_s, or raise irregularity.sample_spacing_m",
-            )
-        },
-    )?;
+    let (description, source) =
+        input::load_one_vehicle("modes", args.vehicle.as_deref(), args.load_case)?;
     let _lock = crate::output::lock_output_dir(&args.out, "--out")?;
-    let source = args
-        .vehicle
-        .as_ref()
-        .map_or_else(|| "embedded default vehicle".to_owned(), |p| p.display().to_string());
     // Every failure here comes from the description: bad input naming it.
     let bad = |err: monorail_vehicle::VehicleError| {
         crate::output::input_error(format!("{source}: {err}"))

@@ -62,33 +62,8 @@ impl RainflowCounter {
     pub fn count(&mut self, samples: &[f64], mut on_cycle: impl FnMut(RainflowCycle)) {
         let stack = &mut self.stack;
         stack.clear();
-        let emit = |a: (usize, f64), b: (usize, f64), count: f64| RainflowCycle {
-            range: (a.1 - b.1).abs(),
-            mean: 0.5 * (a.1 + b.1),
-            count,
-            start_idx: a.0,
-            end_idx: b.0,
-        };
         let mut push = |point: (usize, f64), stack: &mut Vec<(usize, f64)>| {
-            stack.push(point);
-            while stack.len() >= 3 {
-                let n = stack.len();
-                let (x1, x2, x3) = (stack[n - 3].1, stack[n - 2].1, stack[n - 1].1);
-                let x = (x3 - x2).abs();
-                let y = (x2 - x1).abs();
-                if x < y {
-                    break;
-                }
-                if n == 3 {
-                    on_cycle(emit(stack[0], stack[1], 0.5));
-                    stack.remove(0);
-                } else {
-                    on_cycle(emit(stack[n - 3], stack[n - 2], 1.0));
-                    let last = stack[n - 1];
-                    stack.truncate(n - 3);
-                    stack.push(last);
-                }
-            }
+            RainflowStream::push_reversal(stack, point, &mut on_cycle);
         };
         // Reversals: the first sample, every strict turning point (plateaus merged), the last.
         if samples.len() < 2 {
@@ -113,7 +88,7 @@ impl RainflowCounter {
         push((last_idx, samples[last_idx]), stack);
         // The residue: half cycles from the start.
         for pair in stack.windows(2) {
-            on_cycle(emit(pair[0], pair[1], 0.5));
+            on_cycle(cycle(pair[0], pair[1], 0.5));
         }
     }
 

@@ -185,16 +185,7 @@ impl LinearContact {
                 extra_states: &extra_work,
             };
             let w = contact.evaluate(&input, &mut rates);
-            let moment = (w.point_m - k.position_m).cross(&w.force_n) + w.moment_nm;
-            [
-                w.force_n.x,
-                w.force_n.y,
-                w.force_n.z,
-                moment.x,
-                moment.y,
-                moment.z,
-                rates[contact.spin_state()],
-            ]
+            load_vector(&w, &k.position_m, rates[contact.spin_state()])
         };
         let load0 = load(&[0.0; N_INPUTS]);
         let mut jacobian = SMatrix::<f64, N_OUTPUTS, N_INPUTS>::zeros();
@@ -223,16 +214,7 @@ impl LinearContact {
                     extra_states: extra,
                 };
                 let w = shifted.evaluate(&input, &mut rates);
-                let moment = (w.point_m - wheel.position_m).cross(&w.force_n) + w.moment_nm;
-                [
-                    w.force_n.x,
-                    w.force_n.y,
-                    w.force_n.z,
-                    moment.x,
-                    moment.y,
-                    moment.z,
-                    rates[contact.spin_state()],
-                ]
+                load_vector(&w, &wheel.position_m, rates[contact.spin_state()])
             };
             let plus = at(FD_STEP);
             let minus = at(-FD_STEP);
@@ -348,6 +330,13 @@ impl LinearContact {
 
 /// The wheel kinematics perturbed by u (position, rotation vector in ground axes, velocity,
 /// angular velocity; u[12] is the spin and not used here).
+/// The outputs of the linearisation: the wrench's force and its moment about `centre_m`
+/// (ground axes), then the spin state's rate `spin_rate`.
+fn load_vector(w: &Wrench, centre_m: &Vector3<f64>, spin_rate: f64) -> [f64; N_OUTPUTS] {
+    let moment = (w.point_m - centre_m).cross(&w.force_n) + w.moment_nm;
+    [w.force_n.x, w.force_n.y, w.force_n.z, moment.x, moment.y, moment.z, spin_rate]
+}
+
 fn perturbed(wheel: &MarkerKinematics, u: &[f64; N_INPUTS]) -> MarkerKinematics {
     let rotation = Rotation3::from_scaled_axis(Vector3::new(u[3], u[4], u[5]));
     MarkerKinematics {

@@ -156,6 +156,35 @@ pub(crate) fn load_vehicle(path: Option<&Path>) -> anyhow::Result<VehicleDescrip
     }
 }
 
+/// The vehicle of a command that builds one model of it (`modes`, `export`): [`load_vehicle`]
+/// with `--load-case` applied, checked against the limits like one run (the model builds its
+/// guideway for the file's run), and the name of its source for messages.
+pub(crate) fn load_one_vehicle(
+    command: &str,
+    path: Option<&Path>,
+    load_case: Option<monorail_vehicle::LoadCase>,
+) -> anyhow::Result<(VehicleDescription, String)> {
+    let mut description = load_vehicle(path)?;
+    if let Some(case) = load_case {
+        description.vehicle.payload.load_case = case;
+    }
+    crate::limits::check(
+        command,
+        &crate::limits::Estimate {
+            work: 0.0,
+            ..crate::limits::vehicle_runs(
+                &description,
+                1.0,
+                1,
+                "run.duration_s or run.speed_m_per_s, or raise irregularity.sample_spacing_m",
+            )
+        },
+    )?;
+    let source =
+        path.map_or_else(|| "embedded default vehicle".to_owned(), |p| p.display().to_string());
+    Ok((description, source))
+}
+
 /// The parameter catalogue in `path`, or the embedded default (`crates/monorail-vehicle/data/parameters.toml`).
 pub(crate) fn load_catalogue(path: Option<&Path>) -> anyhow::Result<ParameterCatalogue> {
     match path {
