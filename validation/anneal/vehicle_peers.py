@@ -7,12 +7,14 @@ budget of the quick preset. CI never runs this script; its output is committed a
 `vehicle_peers.json` with the versions used.
 
     bash validation/anneal/setup_venv.sh          # numpy, scipy, cma, pymoo in validation/.venv
-    validation/.venv/bin/python validation/anneal/vehicle_peers.py --seeds 0 1 2 > validation/anneal/vehicle_peers.json
+    validation/.venv/bin/python validation/anneal/vehicle_peers.py --seeds 0 1 2 > peers.json
 
-`--methods cma` (or `dual_annealing`) runs one of them, `--seeds` any subset, so the runs
-can go to separate processes; `--merge` joins their outputs and `--ours SEED=CSV` adds
-monorail's own runs (the `evaluations.csv` of `optimise --seed SEED`) for the table and figure; `--config` with `preset = "quick_paper"`
-compares on the paper's single-run objective (the default is the duty cycle of the quick preset).
+(the commands behind the committed `vehicle_peers.json` are in this folder's README).
+`--methods cma` (or `dual_annealing`) runs one of them, `--seeds` any subset, so the runs can go
+to separate processes; `--merge` joins their outputs and `--ours SEED=CSV` adds monorail's own
+runs (the `evaluations.csv` of `optimise --seed SEED`) for the table and figure. `--config` with
+`preset = "quick_paper"` compares on the paper's single-run objective (the default is the duty
+cycle of the quick preset).
 
 The optimised parameters are the selection of a finished `optimise` run (`--result
 out/optimise/result.json`, its `best_x` names), or the paper's 14 when no run is given. Every
@@ -20,6 +22,7 @@ evaluation is counted; the best-so-far curve is recorded per run.
 """
 
 import argparse
+import csv
 import json
 import os
 import subprocess
@@ -76,7 +79,9 @@ class Objective:
             return ob
         if (self.infeasible == "penalty" and answer["status"] == "infeasible"
                 and answer["ob"] is not None):
-            # An exterior penalty: the scores plus the sum of the relative violations.
+            # An exterior penalty: ob plus the summed violations. The vehicle's constraints are
+            # relative, (limit - value)/limit; a `[constraints.max_static_deflection_m]` limit,
+            # off by default, reports metres and so weighs far less here.
             violation = sum(max(0.0, -m) for m in answer["constraint_margins"].values()
                             if m is not None)
             return answer["ob"] + PENALTY * violation
@@ -105,7 +110,6 @@ def run_cma(f, lower, upper, seed, budget, sigma0=0.2):
 def ours_curve(path):
     """Best-so-far (evaluations, ob) of the `annealing` rows of an `optimise` evaluations.csv,
     in evaluation order (infeasible and failed rows count as evaluations), and their number."""
-    import csv
     curve, best, n = [], float("inf"), 0
     with open(path) as fh:
         for row in csv.DictReader(fh):

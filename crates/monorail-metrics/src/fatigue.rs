@@ -62,14 +62,11 @@ impl RainflowCounter {
     pub fn count(&mut self, samples: &[f64], mut on_cycle: impl FnMut(RainflowCycle)) {
         let stack = &mut self.stack;
         stack.clear();
-        let mut push = |point: (usize, f64), stack: &mut Vec<(usize, f64)>| {
-            RainflowStream::push_reversal(stack, point, &mut on_cycle);
-        };
         // Reversals: the first sample, every strict turning point (plateaus merged), the last.
         if samples.len() < 2 {
             return;
         }
-        push((0, samples[0]), stack);
+        RainflowStream::push_reversal(stack, (0, samples[0]), &mut on_cycle);
         let mut x = samples[1];
         let mut d_last = x - samples[0];
         let mut last_idx = 1;
@@ -80,12 +77,12 @@ impl RainflowCounter {
             }
             let d_next = x_next - x;
             if d_last * d_next < 0.0 {
-                push((idx - 1, x), stack);
+                RainflowStream::push_reversal(stack, (idx - 1, x), &mut on_cycle);
             }
             x = x_next;
             d_last = d_next;
         }
-        push((last_idx, samples[last_idx]), stack);
+        RainflowStream::push_reversal(stack, (last_idx, samples[last_idx]), &mut on_cycle);
         // The residue: half cycles from the start.
         for pair in stack.windows(2) {
             on_cycle(cycle(pair[0], pair[1], 0.5));

@@ -328,8 +328,6 @@ impl LinearContact {
     }
 }
 
-/// The wheel kinematics perturbed by u (position, rotation vector in ground axes, velocity,
-/// angular velocity; u[12] is the spin and not used here).
 /// The outputs of the linearisation: the wrench's force and its moment about `centre_m`
 /// (ground axes), then the spin state's rate `spin_rate`.
 fn load_vector(w: &Wrench, centre_m: &Vector3<f64>, spin_rate: f64) -> [f64; N_OUTPUTS] {
@@ -337,6 +335,8 @@ fn load_vector(w: &Wrench, centre_m: &Vector3<f64>, spin_rate: f64) -> [f64; N_O
     [w.force_n.x, w.force_n.y, w.force_n.z, moment.x, moment.y, moment.z, spin_rate]
 }
 
+/// The wheel kinematics perturbed by u (position, rotation vector in ground axes, velocity,
+/// angular velocity; u[12] is the spin and not used here).
 fn perturbed(wheel: &MarkerKinematics, u: &[f64; N_INPUTS]) -> MarkerKinematics {
     let rotation = Rotation3::from_scaled_axis(Vector3::new(u[3], u[4], u[5]));
     MarkerKinematics {

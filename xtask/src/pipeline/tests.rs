@@ -279,7 +279,8 @@ fn a_constrained_run_stops_and_resumes_to_the_uninterrupted_result() {
             Outcome::Stopped { levels } => assert_eq!(levels, 2),
             Outcome::Finished(_) => panic!("{algorithm:?}: the run did not stop"),
         }
-        let (_, saved, _) = checkpoint::read_state(&dir, &[(-0.5, 0.5); 6]).unwrap();
+        let bounds: Vec<(f64, f64)> = parameters(6).iter().map(|p| (p.x_min, p.x_max)).collect();
+        let (_, saved, _) = checkpoint::read_state(&dir, &bounds).unwrap();
         assert!(
             saved.iter().any(|r| r.scores.is_some_and(|s| !s.feasible())),
             "{algorithm:?}: the checkpoint holds no infeasible record"
